@@ -1,0 +1,141 @@
+"""Chebyshev collocation of the infinitesimal generator, and its shift-invert operator.
+
+Private helpers of :mod:`pinsym.spectrum`.  The delay equation
+``y' = -K y + A y(t - tau_r) - c D y(t - tau_p)`` has, on the state space
+``C([-tau, 0], R^n)`` with ``tau = max(tau_r, tau_p)``, the infinitesimal generator
+``(A phi)(theta) = phi'(theta)`` with the domain condition
+``phi'(0) = -K phi(0) + A phi(-tau_r) - c D phi(-tau_p)``.  Its eigenvalues are the
+characteristic roots.  Collocating at the ``N + 1`` Chebyshev points
+``theta_j = tau (x_j - 1) / 2``, ``x_j = cos(j pi / N)`` (Breda, Maset & Vermiglio,
+SIAM J. Sci. Comput. 27 (2005) 482-495) gives a matrix of order ``n (N + 1)`` whose
+rightmost eigenvalues converge spectrally to the rightmost roots.
+
+The derivative block is ``Dtheta (x) I_n`` with a scalar ``N x N`` core, so the
+shift-invert operator ``(A_N - sigma I)^{-1}`` costs one factorisation of the
+``n x n`` matrix ``S(sigma) = sigma I + K - e_r(sigma) A + c e_p(sigma) D`` per shift,
+where ``e_k(sigma)`` is the collocation approximation of ``exp(-sigma tau_k)``, plus
+``O(n N)`` work per application.  This is what makes large sparse networks feasible.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+__all__ = []
+
+
+def cheb(N):
+    """Chebyshev points ``x_j = cos(j pi / N)`` and the differentiation matrix (Trefethen, *Spectral Methods in MATLAB*)."""
+    if N == 0:
+        return np.zeros((1, 1)), np.ones(1)
+    j = np.arange(N + 1)
+    x = np.cos(np.pi * j / N)
+    cw = np.ones(N + 1)
+    cw[0] = cw[-1] = 2.0
+    cw *= (-1.0) ** j
+    X = x[:, None] - x[None, :]
+    Dm = np.outer(cw, 1.0 / cw) / (X + np.eye(N + 1))
+    Dm -= np.diag(Dm.sum(axis=1))
+    return Dm, x
+
+
+def lagrange_row(x, xstar):
+    """Values at ``xstar`` of the Lagrange basis on Chebyshev points ``x`` (barycentric formula)."""
+    N = x.size - 1
+    w = (-1.0) ** np.arange(N + 1)
+    w[0] *= 0.5
+    w[-1] *= 0.5
+    diff = xstar - x
+    hit = np.flatnonzero(np.abs(diff) < 1e-15)
+    if hit.size:
+        row = np.zeros(N + 1)
+        row[hit[0]] = 1.0
+        return row
+    t = w / diff
+    return t / t.sum()
+
+
+class Collocation:
+    """The collocated generator of a :class:`pinsym.spectrum._Problem` with ``N`` intervals."""
+
+    def __init__(self, prob, N):
+        self.prob = prob
+        self.tau = max(prob.tau_r, prob.tau_p)
+        if self.tau == 0.0:
+            N = 0
+        self.N = N
+        Dx, x = cheb(N)
+        self.x = x
+        self.Dt = (2.0 / self.tau) * Dx if N else Dx
+        # interpolation rows at -tau_r and -tau_p (only for positive delays)
+        self.ell = {}
+        for name, t in (("r", prob.tau_r), ("p", prob.tau_p)):
+            if t > 0.0:
+                self.ell[name] = lagrange_row(x, 1.0 - 2.0 * t / self.tau)
+
+    @property
+    def size(self):
+        return self.prob.n * (self.N + 1)
+
+    # ---------------------------------------------------------------- dense matrix
+    def dense_matrix(self):
+        """The full collocation matrix of order ``n (N + 1)`` (small problems and tests only)."""
+        p, n, N = self.prob, self.prob.n, self.N
+        A = p.A_dense()
+        negcD = np.diag(-p.c * p.d)
+        K = np.diag(p.k)
+        M = np.zeros(((N + 1) * n, (N + 1) * n))
+        blk0 = -K.copy()
+        if p.tau_r == 0.0:
+            blk0 += A
+        if p.tau_p == 0.0:
+            blk0 += negcD
+        for j in range(N + 1):
+            B = blk0.copy() if j == 0 else np.zeros((n, n))
+            if "r" in self.ell:
+                B += self.ell["r"][j] * A
+            if "p" in self.ell:
+                B += self.ell["p"][j] * negcD
+            M[:n, j * n:(j + 1) * n] = B
+        if N:
+            M[n:, :] = np.kron(self.Dt[1:, :], np.eye(n))
+        return M
+
+    # ---------------------------------------------------------------- shift-invert
+    def shift_invert(self, sigma):
+        """Return ``(apply, S_factor)``: ``apply(w) = (A_N - sigma I)^{-1} w``."""
+        p, n, N = self.prob, self.prob.n, self.N
+        sigma = complex(sigma)
+        e = {"r": 1.0, "p": 1.0}
+        h = {}
+        if N:
+            core = self.Dt[1:, 1:] - sigma * np.eye(N)
+            lu = sla.lu_factor(core, check_finite=False)
+            Md0 = sla.lu_solve(lu, self.Dt[1:, 0].astype(complex), check_finite=False)
+            for name, row in self.ell.items():
+                e[name] = row[0] - row[1:] @ Md0
+                # h = row[1:] @ M  ->  M^T h = row[1:]
+                h[name] = sla.lu_solve(lu, row[1:].astype(complex), trans=1, check_finite=False)
+        else:
+            lu = Md0 = None
+        S = p.factor(sigma, er=e["r"], ep=e["p"])
+        cd = p.c * p.d
+        A = p.A
+
+        def apply(w):
+            w = np.asarray(w, dtype=complex).ravel()
+            rhs = w[:n].copy()
+            if N:
+                W = w[n:].reshape(N, n)
+                if "r" in h:
+                    rhs -= A @ (h["r"] @ W)
+                if "p" in h:
+                    rhs += cd * (h["p"] @ W)
+            u0 = -S.solve(rhs)
+            if not N:
+                return u0
+            U = sla.lu_solve(lu, W, check_finite=False) - np.outer(Md0, u0)
+            return np.concatenate([u0, U.ravel()])
+
+        return apply, S

@@ -1,0 +1,834 @@
+"""Exact rightmost characteristic roots of the delayed pinned network.
+
+The characteristic matrix of eq. (pintransdelayM) is
+
+    Delta(lam) = lam I + K - A exp(-lam tau_r) + c D exp(-lam tau_p),
+
+eq. (chpintransdelay) of the paper.  The roots of ``det Delta`` are found in three
+steps that check one another:
+
+1. **Global location.**  Chebyshev collocation of the infinitesimal generator
+   (:mod:`pinsym._collocation`), explored by shift-invert Arnoldi: every shift
+   ``sigma`` returns *all* collocation eigenvalues in a disc around it, and the
+   discs are placed until they cover the region where the wanted roots can lie.
+2. **Polish.**  Each candidate is refined by two-sided Rayleigh-functional Newton
+   (nonlinear inverse iteration) on the exact ``Delta`` to full double precision.
+   The number ``N`` of collocation intervals is doubled until the polished roots
+   agree with their collocation estimates (the convergence test).
+3. **Certificate.**  The argument principle counts the roots with ``Re lam > alpha``
+   in the a-priori box ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``
+   (Gershgorin); the count must equal the number of roots found there, so no root
+   to the right of the reported ones can have been missed.
+
+Examples
+--------
+One pinned node alone is ``y' = -c y(t - tau)``, whose roots are ``W_k(-c tau)/tau``:
+
+>>> import numpy as np
+>>> from scipy.special import lambertw
+>>> from pinsym.model import PinnedNetwork
+>>> from pinsym.spectrum import dominant_root
+>>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+>>> r = dominant_root(net)
+>>> abs(r.value - lambertw(-1.0, 0)) < 1e-13
+True
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ._collocation import Collocation
+from .errors import ConvergenceError, ParameterError
+
+__all__ = [
+    "Root",
+    "characteristic_matrix",
+    "rightmost_roots",
+    "dominant_root",
+    "count_roots_right_of",
+    "is_stable",
+    "refine",
+    "root_bound",
+]
+
+_EPS = np.finfo(float).eps
+
+
+@dataclass(frozen=True)
+class Root:
+    """A characteristic root.
+
+    Attributes
+    ----------
+    value : complex
+        The root ``lam``.
+    residual : float
+        Relative residual ``||Delta(lam) v|| / (||Delta(lam)||_F ||v||)`` with ``v`` the
+        computed null vector: a backward error, of order machine epsilon when converged.
+    multiplicity : int
+        Algebraic multiplicity (how many collocation eigenvalues converge to it;
+        the total is confirmed by the argument-principle count).
+    iterations : int
+        Newton iterations used by the polish.
+    method : str
+        How it was obtained, e.g. ``"collocation+newton"`` or ``"eig"``.
+    """
+
+    value: complex
+    residual: float
+    multiplicity: int = 1
+    iterations: int = 0
+    method: str = "collocation+newton"
+
+    @property
+    def real(self):
+        return self.value.real
+
+    @property
+    def imag(self):
+        return self.value.imag
+
+
+# =============================================================================== public API
+def characteristic_matrix(net, lam):
+    """``Delta(lam) = lam I + K - A e^{-lam tau_r} + c D e^{-lam tau_p}``, eq. (chpintransdelay).
+
+    Returns a dense complex ``(n, n)`` array, or a scipy.sparse CSC matrix when ``net.L``
+    is sparse.
+
+    >>> import numpy as np
+    >>> from pinsym.model import PinnedNetwork
+    >>> net = PinnedNetwork(np.array([[1., -1.], [-1., 1.]]), pinned=[0], c=2.0, tau_r=0.0, tau_p=0.0)
+    >>> characteristic_matrix(net, 0.0).real.tolist()
+    [[3.0, -1.0], [-1.0, 1.0]]
+    """
+    lam = _as_complex("lam", lam)
+    return _Problem(net).matrix(lam)
+
+
+def root_bound(net, alpha=0.0):
+    """A-priori bound ``R``: every root with ``Re lam >= alpha`` has ``|lam| <= R``.
+
+    From Gershgorin's theorem applied to ``Sigma(lam) = -K + A e^{-lam tau_r} - c D e^{-lam tau_p}``,
+    of which every root is an eigenvalue:
+    ``R = max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``.
+    """
+    alpha = _as_real("alpha", alpha)
+    return _Problem(net).bound(alpha)
+
+
+def rightmost_roots(net, k=6, *, verify=True):
+    """The ``k`` rightmost characteristic roots, certified.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+    k : int
+        Number of distinct roots wanted (a conjugate pair counts two; if the ``k``-th
+        root has a conjugate partner, the partner is returned too).
+    verify : bool
+        Certify with the argument principle that no root to the right of the last
+        one returned was missed (default).  Without it the result rests on the
+        collocation search alone.
+
+    Returns
+    -------
+    list of Root
+        Sorted by decreasing real part; of a conjugate pair, ``Im > 0`` first.
+
+    Raises
+    ------
+    ConvergenceError
+        If the search cannot reconcile the roots found with the root count.
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ParameterError(f"k: expected an integer >= 1, got {k!r}")
+    return _Search(_Problem(net)).rightmost(int(k), verify=verify)
+
+
+def dominant_root(net, *, verify=True):
+    """The rightmost characteristic root (of a conjugate pair, the member with ``Im >= 0``).
+
+    With ``verify=True`` (default) the argument principle certifies that no root lies
+    to its right.
+
+    >>> import numpy as np
+    >>> from pinsym.model import PinnedNetwork
+    >>> L = np.array([[1., -1.], [-1., 1.]])
+    >>> r = dominant_root(PinnedNetwork(L, pinned=[0], c=1.0))   # no delay: eig(-(L + cD))
+    >>> round(r.value.real, 12), r.multiplicity
+    (-0.381966011250, 1)
+    """
+    roots = rightmost_roots(net, 1, verify=verify)
+    return max(roots[:2], key=lambda r: (round(r.value.real, 12), r.value.imag))
+
+
+def count_roots_right_of(net, alpha=0.0):
+    """Number of characteristic roots with ``Re lam > alpha``, with multiplicity.
+
+    The argument principle on the box ``[alpha, R] x [-R, R]`` with ``R`` from
+    :func:`root_bound`, applied to ``det Delta(lam) / prod_i delta_i(lam)`` where
+    ``delta_i(lam) = lam + L_ii + c d_i e^{-lam tau_p}`` are the decoupled nodes (their
+    zeros are known in closed form through the Lambert W function), so the phase to
+    track varies slowly.  The phase is sampled adaptively (steps of less than pi/4).
+
+    Raises
+    ------
+    ConvergenceError
+        If a root lies on (or within rounding of) the line ``Re lam = alpha``.
+    """
+    alpha = _as_real("alpha", alpha)
+    return _count(_Problem(net), alpha)
+
+
+def is_stable(net):
+    """Whether every characteristic root has ``Re lam < 0`` (certified).
+
+    A root on the imaginary axis (to within ``1e-12`` relative) counts as not stable.
+    """
+    r = dominant_root(net)
+    return bool(r.value.real < -1e-12 * max(1.0, abs(r.value)))
+
+
+def refine(net, root, dps=50, *, maxit=50):
+    """Refine a root to ``dps`` significant digits with mpmath.
+
+    Two-sided Rayleigh-functional Newton on ``Delta`` in ``dps + 10`` digits of working
+    precision; the entries of ``L`` are taken as the exact binary numbers they are.
+    Cost is ``O(n^3)`` multiprecision operations per step: meant for checking, for
+    networks of up to a few hundred nodes.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+    root : Root or complex
+        Starting value, e.g. from :func:`dominant_root`.
+    dps : int
+        Decimal digits wanted.
+
+    Returns
+    -------
+    mpmath.mpc
+
+    >>> import mpmath as mp
+    >>> from pinsym.model import PinnedNetwork
+    >>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+    >>> with mp.workdps(40):
+    ...     z = refine(net, dominant_root(net), dps=40)
+    ...     abs(z - mp.lambertw(-1)) < mp.mpf(10) ** -38
+    True
+    """
+    import mpmath as mp
+
+    if isinstance(dps, bool) or not isinstance(dps, (int, np.integer)) or dps < 5:
+        raise ParameterError(f"dps: expected an integer >= 5, got {dps!r}")
+    lam0 = root.value if isinstance(root, Root) else _as_complex("root", root)
+    prob = _Problem(net)
+    n = prob.n
+    with mp.workdps(int(dps) + 10):
+        k = [mp.mpf(float(v)) for v in prob.k]
+        d = [mp.mpf(float(v)) for v in prob.d]
+        c, tr, tp = mp.mpf(prob.c), mp.mpf(prob.tau_r), mp.mpf(prob.tau_p)
+        Acoo = sp.coo_matrix(prob.A)
+        Aent = [(int(i), int(j), mp.mpf(float(v))) for i, j, v in zip(Acoo.row, Acoo.col, Acoo.data)]
+        lam = mp.mpc(lam0)
+        # start vectors from a double-precision null vector
+        v0 = _null_vectors(prob, lam0)
+        v = mp.matrix([mp.mpc(x) for x in v0[0]])
+        w = mp.matrix([mp.mpc(x) for x in v0[1]])
+        tol = mp.mpf(10) ** (-int(dps) - 3) * max(1, abs(lam))
+        for it in range(maxit):
+            er, ep = mp.exp(-lam * tr), mp.exp(-lam * tp)
+            M = mp.matrix(n, n)
+            dM = mp.matrix(n, n)
+            for i in range(n):
+                M[i, i] = lam + k[i] + c * d[i] * ep
+                dM[i, i] = 1 - c * tp * d[i] * ep
+            for i, j, a in Aent:
+                M[i, j] = -a * er
+                dM[i, j] = tr * a * er
+            try:
+                x = mp.lu_solve(M, dM * v)
+                y = mp.lu_solve(M.transpose_conj(), dM.transpose_conj() * w)
+            except ZeroDivisionError:
+                return +lam  # Delta(lam) exactly singular: lam is a root
+            v = x / mp.norm(x)
+            w = y / mp.norm(y)
+            num = (w.transpose_conj() * M * v)[0]
+            den = (w.transpose_conj() * dM * v)[0]
+            if den == 0:
+                break
+            step = num / den
+            lam -= step
+            if abs(step) <= tol:
+                return +lam
+        raise ConvergenceError(f"refine: Newton did not reach {dps} digits in {maxit} iterations",
+                               {"last_step": complex(step), "lam": complex(lam)})
+
+
+# =============================================================================== internals
+def _as_real(name, x):
+    if isinstance(x, (bool, np.bool_)):
+        raise ParameterError(f"{name}: expected a real number, got {x!r}")
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: expected a real number, got {x!r}") from None
+    if not np.isfinite(v):
+        raise ParameterError(f"{name}: expected a finite real number, got {x!r}")
+    return v
+
+
+def _as_complex(name, x):
+    if isinstance(x, (bool, np.bool_)):
+        raise ParameterError(f"{name}: expected a complex number, got {x!r}")
+    try:
+        v = complex(x)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: expected a complex number, got {x!r}") from None
+    if not np.isfinite(v.real) or not np.isfinite(v.imag):
+        raise ParameterError(f"{name}: expected a finite complex number, got {x!r}")
+    return v
+
+
+class _DenseLU:
+    def __init__(self, M):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self.lu, self.piv = sla.lu_factor(M, check_finite=False)
+        self.udiag = np.diagonal(self.lu)
+        self.singular = not np.all(self.udiag != 0)
+
+    def solve(self, b):
+        return sla.lu_solve((self.lu, self.piv), b, check_finite=False)
+
+    def solve_H(self, b):
+        return sla.lu_solve((self.lu, self.piv), b, trans=2, check_finite=False)
+
+    def phase_logabs(self):
+        """``arg det`` (mod 2 pi) and ``log |det|``."""
+        swaps = np.count_nonzero(self.piv != np.arange(self.piv.size))
+        return (np.angle(self.udiag).sum() + np.pi * swaps, np.log(np.abs(self.udiag)).sum())
+
+
+class _SparseLU:
+    def __init__(self, M):
+        try:
+            self.f = spla.splu(M, permc_spec="COLAMD")
+            self.singular = False
+        except RuntimeError:  # exactly singular
+            self.f = None
+            self.singular = True
+
+    def solve(self, b):
+        if self.f is None:
+            return np.full(np.shape(b), np.nan, dtype=complex)
+        return self.f.solve(np.asarray(b, dtype=complex))
+
+    def solve_H(self, b):
+        if self.f is None:
+            return np.full(np.shape(b), np.nan, dtype=complex)
+        return self.f.solve(np.asarray(b, dtype=complex), trans="H")
+
+    def phase_logabs(self):
+        if self.f is None:
+            return 0.0, -np.inf
+        u = self.f.U.diagonal()
+        par = _perm_parity(self.f.perm_r) + _perm_parity(self.f.perm_c)
+        return np.angle(u).sum() + np.pi * par, np.log(np.abs(u)).sum()
+
+
+def _perm_parity(p):
+    p = np.asarray(p)
+    n = p.size
+    seen = np.zeros(n, dtype=bool)
+    cycles = 0
+    for i in range(n):
+        if not seen[i]:
+            cycles += 1
+            j = i
+            while not seen[j]:
+                seen[j] = True
+                j = p[j]
+    return (n - cycles) % 2
+
+
+#: dense networks at least this large and at most this dense are factorised as sparse
+_SPARSE_MIN_N = 40
+_SPARSE_MAX_DENSITY = 0.1
+
+
+class _Problem:
+    """Arrays of one network, in the storage best for factorising ``Delta``."""
+
+    def __init__(self, net):
+        self.net = net
+        self.n = net.n
+        self.k = np.asarray(net.degrees, dtype=float)
+        self.d = np.asarray(net.pinned_mask, dtype=float)
+        self.c, self.tau_r, self.tau_p = net.c, net.tau_r, net.tau_p
+        A = net.A
+        nnz = A.nnz if sp.issparse(A) else np.count_nonzero(A)
+        self.sparse = sp.issparse(A) or (self.n >= _SPARSE_MIN_N and nnz <= _SPARSE_MAX_DENSITY * self.n ** 2)
+        if self.sparse:
+            self.A = sp.csr_matrix(A)
+            P = (sp.csc_matrix(A) + sp.identity(self.n, format="csc")).tocsc()
+            P.sort_indices()
+            self._pat = P
+            rows = P.indices
+            cols = np.repeat(np.arange(self.n), np.diff(P.indptr))
+            self._diagpos = np.flatnonzero(rows == cols)
+            Adata = np.asarray(sp.csc_matrix(A)[rows, cols]).ravel()
+            self._Adata = Adata
+            self._dpos_order = cols[self._diagpos]
+        else:
+            self.A = np.asarray(A, dtype=float)
+
+    def A_dense(self):
+        return self.A.toarray() if sp.issparse(self.A) else self.A
+
+    def bound(self, alpha):
+        return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r)) + self.c * self.d * np.exp(-alpha * self.tau_p)))
+
+    def _exps(self, lam):
+        return np.exp(-lam * self.tau_r), np.exp(-lam * self.tau_p)
+
+    def matrix(self, lam, er=None, ep=None):
+        e_r, e_p = self._exps(lam)
+        er = e_r if er is None else er
+        ep = e_p if ep is None else ep
+        diag = lam + self.k + self.c * self.d * ep
+        if self.sparse:
+            data = (-er) * self._Adata.astype(complex)
+            data[self._diagpos] = diag[self._dpos_order]
+            return sp.csc_matrix((data, self._pat.indices, self._pat.indptr), shape=(self.n, self.n))
+        M = (-er) * self.A.astype(complex)
+        M[np.diag_indices(self.n)] = diag
+        return M
+
+    def dmatrix(self, lam):
+        """``Delta'(lam) = I + tau_r A e^{-lam tau_r} - c tau_p D e^{-lam tau_p}``."""
+        er, ep = self._exps(lam)
+        diag = 1.0 - self.c * self.tau_p * self.d * ep
+        if self.sparse:
+            return (self.tau_r * er) * self.A + sp.diags(diag)
+        M = (self.tau_r * er) * self.A.astype(complex)
+        M[np.diag_indices(self.n)] += diag
+        return M
+
+    def factor(self, lam, er=None, ep=None):
+        M = self.matrix(lam, er, ep)
+        return _SparseLU(M) if self.sparse else _DenseLU(M)
+
+    def fro(self, M):
+        return float(sp.linalg.norm(M)) if sp.issparse(M) else float(np.linalg.norm(M))
+
+    def scale(self):
+        return 1.0 + float(self.k.max()) + self.c
+
+    def delta0(self, lam, beta):
+        """Decoupled-node normaliser ``lam + L_ii + beta + c d_i e^{-lam tau_p}``."""
+        return lam + self.k + beta + self.c * self.d * np.exp(-lam * self.tau_p)
+
+
+def _null_vectors(prob, lam, iters=3):
+    """Approximate right and left null vectors of ``Delta(lam)`` by inverse iteration."""
+    F = prob.factor(lam)
+    rng = np.random.default_rng(12345)
+    v = rng.standard_normal(prob.n) + 0j
+    w = v.copy()
+    for _ in range(iters):
+        x, y = F.solve(v), F.solve_H(w)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            break
+        v, w = x / np.linalg.norm(x), y / np.linalg.norm(y)
+    return v, w
+
+
+def _polish(prob, lam, v=None, w=None, maxit=40):
+    """Two-sided Rayleigh-functional Newton.  Returns ``(lam, residual, iterations, converged, v)``."""
+    n = prob.n
+    if v is None:
+        rng = np.random.default_rng(7)
+        v = rng.standard_normal(n) + 0j
+    v = np.asarray(v, dtype=complex)
+    v = v / np.linalg.norm(v)
+    w = v.conj() if w is None else np.asarray(w, dtype=complex) / np.linalg.norm(w)
+    scale = prob.scale()
+    converged = False
+    small_steps = 0
+    it = 0
+    for it in range(1, maxit + 1):
+        F = prob.factor(lam)
+        dM = prob.dmatrix(lam)
+        x = F.solve(dM @ v)
+        y = F.solve_H(dM.conj().T @ w)
+        if F.singular or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))) \
+                or np.linalg.norm(x) == 0 or np.linalg.norm(y) == 0:
+            converged = True  # Delta(lam) singular to working precision: lam is a root
+            break
+        v, w = x / np.linalg.norm(x), y / np.linalg.norm(y)
+        M = prob.matrix(lam)
+        num = np.vdot(w, M @ v)
+        den = np.vdot(w, dM @ v)
+        if den == 0:
+            break
+        step = num / den
+        if not np.isfinite(step):
+            break
+        lam = lam - step
+        if abs(step) <= 4 * _EPS * max(abs(lam), 1e-3 * scale):
+            small_steps += 1
+            if small_steps >= 1:
+                converged = True
+                break
+    M = prob.matrix(lam)
+    res = float(np.linalg.norm(M @ v) / max(prob.fro(M), np.finfo(float).tiny))
+    return complex(lam), res, it, converged, v
+
+
+# ------------------------------------------------------------------------------ counting
+def _scalar_zeros(kk, c, tp, alpha_low):
+    """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` (Lambert W branches)."""
+    if c == 0.0 or tp == 0.0:
+        z = -(kk + c)
+        return np.array([z + 0j]) if z > alpha_low else np.zeros(0, complex)
+    from scipy.special import lambertw
+
+    arg = -c * tp * np.exp(kk * tp)
+    out = []
+    j = 0
+    while True:
+        for b in ([0] if j == 0 else [j, -j]):
+            z = -kk + complex(lambertw(arg, b)) / tp
+            if z.real > alpha_low:
+                out.append(z)
+        j += 1
+        # |W_j| >= (2|j| - 2) pi for |j| >= 2, hence Re W_j <= log|arg| - log((2|j| - 2) pi)
+        if j >= 2 and -kk + (np.log(abs(arg)) - np.log((2 * j - 2) * np.pi)) / tp < alpha_low:
+            break
+    return np.array(out, dtype=complex)
+
+
+def _normaliser_zeros(prob, alpha_low, beta):
+    """Zeros (repeated by multiplicity) of ``prod_i delta_i`` with ``Re > alpha_low``."""
+    c = prob.c
+    pinned = prob.d == 1.0 if c > 0 else np.zeros(prob.n, dtype=bool)
+    zs = []
+    ks, mult = np.unique(prob.k[pinned], return_counts=True)
+    for kk, m in zip(ks, mult):
+        zs.extend(np.repeat(_scalar_zeros(kk + beta, c, prob.tau_p, alpha_low), m))
+    unp = -(prob.k[~pinned] + beta)
+    zs.extend(unp[unp > alpha_low].astype(complex))
+    return np.array(zs, dtype=complex)
+
+
+def _count(prob, alpha, *, known=(), max_points=200000):
+    """Argument-principle count of roots with ``Re lam > alpha`` (see count_roots_right_of).
+
+    ``known`` are points (e.g. roots already found) near which the contour is sampled
+    finely, at steps below half the distance to them.
+    """
+    R = prob.bound(alpha)
+    if alpha >= R:
+        return 0
+    scale = prob.scale()
+    Rb = R * (1 + 1e-3) + 1e-9 * scale
+    hmax = Rb / 24.0
+    # shift beta of the normaliser: keep its zeros away from the left edge Re = alpha
+    best = None
+    for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
+        zs = _normaliser_zeros(prob, alpha - 2 * hmax, beta)
+        near = zs[np.abs(zs.imag) <= Rb]
+        dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
+        if best is None or dist > best[0]:
+            best = (dist, beta, zs)
+        if dist >= 0.02 * scale:
+            break
+    _, beta, zs = best
+    zcount = int(np.count_nonzero(zs.real > alpha))
+    known = np.concatenate([zs, np.asarray(known, dtype=complex).ravel()])
+    known = known[(known.real > alpha - 2 * hmax) & (np.abs(known.imag) <= Rb + 2 * hmax)]
+    known = np.concatenate([known, known.conj()])
+    hmin = 1e-9 * scale
+
+    rng = np.random.default_rng(99)
+    probe = rng.standard_normal(prob.n) + 1j * rng.standard_normal(prob.n)
+
+    def phase(lam):
+        """Phase of f at lam, and a safe step: a quarter of the estimated distance to the
+        nearest root, 1 / rho(Delta^{-1} Delta') by three steps of the power method
+        (near a root lam*, Delta(lam)^{-1} Delta'(lam) has an eigenvalue ~ 1/(lam - lam*))."""
+        F = prob.factor(lam)
+        if F.singular:
+            raise ConvergenceError(
+                f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
+                f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
+        ph, _ = F.phase_logabs()
+        dM = prob.dmatrix(lam)
+        z = probe / np.linalg.norm(probe)
+        rho = 0.0
+        for _ in range(3):
+            z = F.solve(dM @ z)
+            rho = np.linalg.norm(z)
+            if not np.isfinite(rho) or rho == 0:
+                rho = np.inf
+                break
+            z /= rho
+        h = hmax if rho == 0 else 0.25 / rho
+        if known.size:
+            h = min(h, 0.5 * float(np.min(np.abs(known - lam))))
+        return ph - np.angle(prob.delta0(lam, beta)).sum(), float(np.clip(h, hmin, hmax))
+
+    corners = [complex(Rb, 0.0), complex(Rb, Rb), complex(alpha, Rb), complex(alpha, 0.0)]
+    total, npts = 0.0, 0
+    for a, b in zip(corners[:-1], corners[1:]):
+        length = abs(b - a)
+        u = (b - a) / length
+        ts, vals = [0.0], [phase(a)]
+        while ts[-1] < length:
+            ts.append(min(length, ts[-1] + vals[-1][1]))
+            vals.append(phase(a + ts[-1] * u))
+            if len(ts) > max_points:
+                raise ConvergenceError("count_roots_right_of: the contour needs too many points",
+                                       {"alpha": alpha, "points": len(ts)})
+        vals = [v[0] for v in vals]
+        npts += len(ts)
+        i = 0
+        while i < len(ts) - 1:
+            dphi = _wrap(vals[i + 1] - vals[i])
+            if abs(dphi) > np.pi / 4:
+                if ts[i + 1] - ts[i] <= hmin:
+                    raise ConvergenceError(
+                        f"count_roots_right_of: a characteristic root lies on or within rounding of the "
+                        f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
+                        {"alpha": alpha})
+                tm = 0.5 * (ts[i] + ts[i + 1])
+                ts.insert(i + 1, tm)
+                vals.insert(i + 1, phase(a + tm * u)[0])
+                npts += 1
+                if npts > max_points:
+                    raise ConvergenceError("count_roots_right_of: the contour needs too many points",
+                                           {"alpha": alpha, "points": npts})
+                continue
+            total += dphi
+            i += 1
+    winding = total / np.pi  # conjugate symmetry: full contour = 2 x upper half
+    w = int(round(winding))
+    if abs(winding - w) > 0.05:
+        raise ConvergenceError(f"count_roots_right_of: non-integer winding {winding:.4f}",
+                               {"alpha": alpha, "winding": winding})
+    count = zcount + w
+    if count < 0:
+        raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
+    _count.last_points = npts
+    return count
+
+
+def _wrap(x):
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+# ------------------------------------------------------------------------------ search
+class _Search:
+    """Collocation + Arnoldi exploration, polish and certification for one network."""
+
+    N0 = 16
+    NMAX = 256
+
+    def __init__(self, prob):
+        self.prob = prob
+        self.scale = prob.scale()
+
+    # -- eigenvalue case: no delays
+    def _no_delay_roots(self):
+        p = self.prob
+        if p.n <= 2000:
+            M = -(np.diag(p.k) - p.A_dense() + np.diag(p.c * p.d))
+            ev = np.linalg.eigvals(M)
+            return _cluster_eig(ev, self.scale)
+        return None
+
+    def rightmost(self, k, verify=True):
+        p = self.prob
+        if p.tau_r == 0.0 and p.tau_p == 0.0:
+            roots = self._no_delay_roots()
+            if roots is not None:
+                return _take(roots, k)
+        N = self.N0
+        kk = min(max(2 * k + 6, 12), 60)
+        while True:
+            coll = Collocation(p, N)
+            found = self._explore(coll, k, kk)
+            if found is not None:
+                roots, est_ok = found
+                if est_ok or N >= self.NMAX or coll.N == 0:
+                    break
+            N *= 2
+            if N > self.NMAX:
+                raise ConvergenceError("rightmost_roots: collocation did not converge",
+                                       {"N": N // 2})
+        out = _take(roots, k)
+        if verify:
+            out = self._certify(out, roots, k)
+        return out
+
+    def _arnoldi(self, coll, sigma, nev):
+        apply, _ = coll.shift_invert(sigma)
+        size = coll.size
+        if size <= max(3 * nev, 200):
+            # small: dense eigen-decomposition of the collocation matrix
+            M = coll.dense_matrix()
+            ev, V = np.linalg.eig(M)
+            return ev, V[: self.prob.n, :], np.inf
+        nev = min(nev, size - 2)
+        op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
+        ncv = min(size, max(2 * nev + 1, 40))
+        rng = np.random.default_rng(2024)
+        v0 = rng.standard_normal(size) + 0j
+        try:
+            nu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=1e-12, maxiter=2000)
+        except spla.ArpackNoConvergence as exc:
+            nu, V = exc.eigenvalues, exc.eigenvectors
+            if nu.size == 0:
+                raise ConvergenceError("Arnoldi did not converge", {"sigma": sigma}) from None
+        lam = sigma + 1.0 / nu
+        radius = float(np.max(np.abs(lam - sigma))) if nev < size - 2 else np.inf
+        return lam, V[: self.prob.n, :], radius
+
+    def _explore(self, coll, k, nev, extra_shifts=()):
+        """Arnoldi runs at the shifts, clustering of the collocation eigenvalues, and the
+        polish of the rightmost clusters (``k`` roots and two more distinct real parts)."""
+        p = self.prob
+        shifts = [1e-3 * self.scale, *extra_shifts]
+        cand = []  # (lam_col, v, run)
+        for run, s in enumerate(shifts):
+            lam, V, _ = self._arnoldi(coll, s, nev)
+            for j in range(lam.size):
+                if np.isfinite(lam[j]) and lam[j].imag >= -1e-9 * self.scale:
+                    cand.append((complex(lam[j]), V[:, j], run))
+        cand.sort(key=lambda t: -t[0].real)
+        groups = []
+        tol = 1e-6 * self.scale
+        for lam0, v0, run in cand:
+            for g in groups:
+                if abs(g["est"] - lam0) <= tol * max(1.0, abs(lam0) / self.scale):
+                    g["runs"][run] = g["runs"].get(run, 0) + 1
+                    break
+            else:
+                groups.append({"est": lam0, "v": v0, "runs": {run: 1}})
+        polished = []
+        nroots, reals_below = 0, []
+        kth_real = None
+        for g in groups:
+            if kth_real is not None and len(reals_below) >= 2:
+                break
+            lam, res, its, conv, v = _polish(p, g["est"], g["v"])
+            if not conv:
+                continue
+            m = max(g["runs"].values())
+            polished.append((lam, res, its, m, g["est"]))
+            if kth_real is None:
+                nroots += 1 if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)) else 2
+                if nroots >= k:
+                    kth_real = lam.real
+            elif lam.real < kth_real - 1e-9 * self.scale:
+                reals_below.append(lam.real)
+        roots = _cluster(polished, self.scale)
+        # convergence test: polished roots agree with their collocation estimates
+        est_ok = bool(roots) and all(
+            abs(lam - est) <= 1e-6 * self.scale * max(1.0, abs(lam) / self.scale)
+            for lam, _r, _i, _m, est in polished[: max(k, 1)])
+        self._last_coll = coll
+        self._nev = nev
+        return roots, est_ok
+
+    def _certify(self, out, roots, k):
+        """Check with the argument principle that ``out`` are the rightmost roots."""
+        for attempt in range(6):
+            alpha = _gap_alpha(out, roots, self.scale)
+            expected = sum(r.multiplicity for r in roots if r.value.real > alpha)
+            counted = _count(self.prob, alpha, known=[r.value for r in roots])
+            if counted == expected:
+                return [r for r in out]
+            # missed roots: explore more shifts up the imaginary axis and more eigenvalues
+            coll = self._last_coll
+            R = self.prob.bound(alpha)
+            ms = 4 * (attempt + 1)
+            shifts = [complex(max(alpha, 0.0) + 1e-3 * self.scale, R * (j + 1) / ms) for j in range(ms)]
+            nev = min(self._nev * 2, 200)
+            roots, _ = self._explore(coll, k, nev, extra_shifts=shifts)
+            if counted > expected and attempt >= 2:
+                coll = Collocation(self.prob, min(coll.N * 2, self.NMAX))
+                roots, _ = self._explore(coll, k, nev, extra_shifts=shifts)
+            out = _take(roots, k)
+        raise ConvergenceError(
+            f"rightmost_roots: {counted} roots counted right of Re = {alpha:.6g}, {expected} found",
+            {"alpha": alpha, "counted": counted, "found": expected})
+
+
+def _gap_alpha(out, roots, scale):
+    """A vertical line just left of the returned roots, in the middle of the gap to the next root."""
+    last = min(r.value.real for r in out)
+    below = sorted({r.value.real for r in roots if r.value.real < last - 1e-9 * scale}, reverse=True)
+    gap = (last - below[0]) if below else 0.2 * scale
+    return last - min(0.5 * gap, 0.1 * scale)
+
+
+def _cluster(polished, scale):
+    """Merge polished roots ``(lam, residual, iterations, multiplicity, estimate)``.
+
+    Distinct collocation clusters that polish to one root add their multiplicities."""
+    tol = 1e-7 * scale
+    groups = []
+    for lam, res, its, m, _est in sorted(polished, key=lambda t: (-t[0].real, -t[0].imag)):
+        for g in groups:
+            if abs(g["lam"] - lam) <= tol * max(1.0, abs(lam) / scale):
+                g["m"] += m
+                if res < g["res"]:
+                    g["lam"], g["res"], g["its"] = lam, res, its
+                break
+        else:
+            groups.append({"lam": lam, "res": res, "its": its, "m": m})
+    roots = []
+    for g in groups:
+        lam = g["lam"]
+        if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
+            roots.append(Root(complex(lam.real, 0.0), g["res"], g["m"], g["its"]))
+        else:
+            lam = complex(lam.real, abs(lam.imag))
+            roots.append(Root(lam, g["res"], g["m"], g["its"]))
+            roots.append(Root(lam.conjugate(), g["res"], g["m"], g["its"]))
+    roots.sort(key=lambda r: (-round(r.value.real, 12), -r.value.imag))
+    return roots
+
+
+def _cluster_eig(ev, scale):
+    ev = np.sort_complex(ev)
+    tol = 1e-7 * scale
+    roots, used = [], np.zeros(ev.size, dtype=bool)
+    for i in range(ev.size):
+        if used[i]:
+            continue
+        same = np.flatnonzero(~used & (np.abs(ev - ev[i]) <= tol))
+        used[same] = True
+        lam = complex(ev[same].mean())
+        if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
+            lam = complex(lam.real, 0.0)
+        roots.append(Root(lam, 0.0, int(same.size), 0, "eig"))
+    roots.sort(key=lambda r: (-round(r.value.real, 12), -r.value.imag))
+    return roots
+
+
+def _take(roots, k):
+    out = list(roots[:k])
+    if out and len(roots) > k and out[-1].value.imag > 0 and abs(roots[k].value - out[-1].value.conjugate()) < 1e-9 * (1 + abs(out[-1].value)):
+        out.append(roots[k])
+    return out
