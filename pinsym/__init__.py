@@ -1,13 +1,41 @@
-"""pinsym: stability of pinning-controlled networks with transmission and pinning delays."""
+"""pinsym: stability of pinning-controlled networks with transmission and pinning delays.
+
+A symbolic-numeric companion to W. Lu and F. M. Atay, *Local pinning of networks of
+multi-agent systems with transmission and pinning delays* (IEEE Trans. Automat. Control):
+the model and hypothesis (H), certified rightmost characteristic roots, the paper's
+criteria derived in SymPy and evaluated in mpmath, simulation, and the paper's figures.
+
+>>> import networkx as nx, pinsym as ps
+>>> net = ps.PinnedNetwork.from_graph(nx.cycle_graph(10), pinned=[0], c=1.0, tau_r=0.1, tau_p=0.2)
+>>> ps.is_stable(net)
+True
+"""
 
 from .errors import (AssumptionError, ConvergenceError, HypothesisViolation, LaplacianError,
                      ParameterError, PinnedSetError, PinsymError)
 from .model import PinnedNetwork
+from .spectrum import (Root, characteristic_matrix, count_roots_right_of, dominant_root, is_stable,
+                       refine, rightmost_roots, root_bound)
+from .criteria import (SinglePinBound, gershgorin_delay_bound, lambert_w_roots, large_c_limit,
+                       single_pin_delay_bound, single_pin_delay_curve, single_pin_modal_weights,
+                       small_c_coefficients, small_c_estimate, small_c_slope, tau_p_star)
+from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponent, simulate
+from .graphs import connected_gnp, pin_every, pin_random
 
 __version__ = "0.1.0"
 
+__citation__ = """W. Lu and F. M. Atay, "Local pinning of networks of multi-agent systems with
+transmission and pinning delays", IEEE Transactions on Automatic Control."""
+
 __all__ = [
     "PinnedNetwork",
+    "Root", "characteristic_matrix", "rightmost_roots", "dominant_root", "count_roots_right_of",
+    "is_stable", "refine", "root_bound",
+    "gershgorin_delay_bound", "tau_p_star", "SinglePinBound", "single_pin_delay_bound",
+    "single_pin_delay_curve", "single_pin_modal_weights", "lambert_w_roots", "small_c_slope",
+    "small_c_coefficients", "small_c_estimate", "large_c_limit",
+    "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",
+    "connected_gnp", "pin_every", "pin_random",
     "PinsymError", "ParameterError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
     "AssumptionError", "ConvergenceError",
 ]

@@ -59,9 +59,17 @@ def lagrange_row(x, xstar):
 class Collocation:
     """The collocated generator of a :class:`pinsym.spectrum._Problem` with ``N`` intervals."""
 
+    #: a delay with ``tau * scale`` below this is treated as zero by the *search* (the
+    #: rightmost roots move by O(tau * scale) relative, and the other roots have real parts
+    #: of order log(tau * scale) / tau); the polish always uses the true delays.
+    NEGLIGIBLE = 1e-10
+
     def __init__(self, prob, N):
         self.prob = prob
-        self.tau = max(prob.tau_r, prob.tau_p)
+        scale = prob.scale()
+        self.tau_r = prob.tau_r if prob.tau_r * scale > self.NEGLIGIBLE else 0.0
+        self.tau_p = prob.tau_p if prob.tau_p * scale > self.NEGLIGIBLE else 0.0
+        self.tau = max(self.tau_r, self.tau_p)
         if self.tau == 0.0:
             N = 0
         self.N = N
@@ -70,7 +78,7 @@ class Collocation:
         self.Dt = (2.0 / self.tau) * Dx if N else Dx
         # interpolation rows at -tau_r and -tau_p (only for positive delays)
         self.ell = {}
-        for name, t in (("r", prob.tau_r), ("p", prob.tau_p)):
+        for name, t in (("r", self.tau_r), ("p", self.tau_p)):
             if t > 0.0:
                 self.ell[name] = lagrange_row(x, 1.0 - 2.0 * t / self.tau)
 
@@ -87,9 +95,9 @@ class Collocation:
         K = np.diag(p.k)
         M = np.zeros(((N + 1) * n, (N + 1) * n))
         blk0 = -K.copy()
-        if p.tau_r == 0.0:
+        if self.tau_r == 0.0:
             blk0 += A
-        if p.tau_p == 0.0:
+        if self.tau_p == 0.0:
             blk0 += negcD
         for j in range(N + 1):
             B = blk0.copy() if j == 0 else np.zeros((n, n))

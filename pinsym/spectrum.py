@@ -30,7 +30,7 @@ One pinned node alone is ``y' = -c y(t - tau)``, whose roots are ``W_k(-c tau)/t
 >>> from pinsym.spectrum import dominant_root
 >>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
 >>> r = dominant_root(net)
->>> abs(r.value - lambertw(-1.0, 0)) < 1e-13
+>>> bool(abs(r.value - lambertw(-1.0, 0)) < 1e-13)
 True
 """
 
@@ -70,8 +70,9 @@ class Root:
     value : complex
         The root ``lam``.
     residual : float
-        Relative residual ``||Delta(lam) v|| / (||Delta(lam)||_F ||v||)`` with ``v`` the
-        computed null vector: a backward error, of order machine epsilon when converged.
+        Normwise backward error ``||Delta(lam) v|| / ((|lam| + ||K|| + |e^{-lam tau_r}| ||A||
+        + c |e^{-lam tau_p}|) ||v||)`` with ``v`` the computed null vector (infinity norms);
+        of order machine epsilon when converged.
     multiplicity : int
         Algebraic multiplicity (how many collocation eigenvalues converge to it;
         the total is confirmed by the argument-principle count).
@@ -346,17 +347,15 @@ class _SparseLU:
 
 
 def _perm_parity(p):
-    p = np.asarray(p)
+    """Parity of a permutation, ``(n - #cycles) mod 2``; cycles found by pointer doubling."""
+    p = np.asarray(p, dtype=np.intp)
     n = p.size
-    seen = np.zeros(n, dtype=bool)
-    cycles = 0
-    for i in range(n):
-        if not seen[i]:
-            cycles += 1
-            j = i
-            while not seen[j]:
-                seen[j] = True
-                j = p[j]
+    low = np.arange(n)
+    q = p.copy()
+    for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))))):
+        low = np.minimum(low, low[q])
+        q = q[q]
+    cycles = np.count_nonzero(low == np.arange(n))
     return (n - cycles) % 2
 
 
@@ -386,8 +385,10 @@ class _Problem:
             cols = np.repeat(np.arange(self.n), np.diff(P.indptr))
             self._diagpos = np.flatnonzero(rows == cols)
             Adata = np.asarray(sp.csc_matrix(A)[rows, cols]).ravel()
-            self._Adata = Adata
+            self._Adata = Adata.astype(complex)
             self._dpos_order = cols[self._diagpos]
+            self._template = sp.csc_matrix((np.zeros(P.nnz, complex), P.indices, P.indptr), shape=(self.n, self.n))
+            self._AH = self.A.T.tocsr()
         else:
             self.A = np.asarray(A, dtype=float)
 
@@ -406,9 +407,11 @@ class _Problem:
         ep = e_p if ep is None else ep
         diag = lam + self.k + self.c * self.d * ep
         if self.sparse:
-            data = (-er) * self._Adata.astype(complex)
+            data = (-er) * self._Adata
             data[self._diagpos] = diag[self._dpos_order]
-            return sp.csc_matrix((data, self._pat.indices, self._pat.indptr), shape=(self.n, self.n))
+            M = self._template.copy()
+            M.data = data
+            return M
         M = (-er) * self.A.astype(complex)
         M[np.diag_indices(self.n)] = diag
         return M
@@ -423,9 +426,30 @@ class _Problem:
         M[np.diag_indices(self.n)] += diag
         return M
 
+    def dmv(self, lam, z):
+        """``Delta'(lam) @ z`` (``z`` a vector or an ``(n, m)`` block)."""
+        er, ep = self._exps(lam)
+        diag = 1.0 - self.c * self.tau_p * self.d * ep
+        return (self.tau_r * er) * (self.A @ z) + (diag if z.ndim == 1 else diag[:, None]) * z
+
+    def dmv_H(self, lam, z):
+        """``Delta'(lam)^H @ z``."""
+        er, ep = self._exps(lam)
+        AH = self._AH if self.sparse else self.A.T
+        return np.conj(self.tau_r * er) * (AH @ z) + np.conj(1.0 - self.c * self.tau_p * self.d * ep) * z
+
     def factor(self, lam, er=None, ep=None):
         M = self.matrix(lam, er, ep)
         return _SparseLU(M) if self.sparse else _DenseLU(M)
+
+    def backward_error(self, lam, v):
+        """Normwise backward error ``||Delta(lam) v|| / ((|lam| + ||K|| + |e_r| ||A|| + c |e_p|) ||v||)``
+        (Tisseur, Linear Algebra Appl. 309 (2000)), with infinity norms ``||K|| = ||A|| = max L_ii``."""
+        er, ep = self._exps(lam)
+        kmax = float(self.k.max())
+        scale = abs(lam) + kmax + abs(er) * kmax + self.c * abs(ep) * float(self.d.max())
+        r = np.linalg.norm(self.matrix(lam) @ v) / max(np.linalg.norm(v), np.finfo(float).tiny)
+        return float(r / max(scale, np.finfo(float).tiny))
 
     def fro(self, M):
         return float(sp.linalg.norm(M)) if sp.issparse(M) else float(np.linalg.norm(M))
@@ -467,9 +491,8 @@ def _polish(prob, lam, v=None, w=None, maxit=40):
     it = 0
     for it in range(1, maxit + 1):
         F = prob.factor(lam)
-        dM = prob.dmatrix(lam)
-        x = F.solve(dM @ v)
-        y = F.solve_H(dM.conj().T @ w)
+        x = F.solve(prob.dmv(lam, v))
+        y = F.solve_H(prob.dmv_H(lam, w))
         if F.singular or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))) \
                 or np.linalg.norm(x) == 0 or np.linalg.norm(y) == 0:
             converged = True  # Delta(lam) singular to working precision: lam is a root
@@ -477,7 +500,7 @@ def _polish(prob, lam, v=None, w=None, maxit=40):
         v, w = x / np.linalg.norm(x), y / np.linalg.norm(y)
         M = prob.matrix(lam)
         num = np.vdot(w, M @ v)
-        den = np.vdot(w, dM @ v)
+        den = np.vdot(w, prob.dmv(lam, v))
         if den == 0:
             break
         step = num / den
@@ -489,9 +512,7 @@ def _polish(prob, lam, v=None, w=None, maxit=40):
             if small_steps >= 1:
                 converged = True
                 break
-    M = prob.matrix(lam)
-    res = float(np.linalg.norm(M @ v) / max(prob.fro(M), np.finfo(float).tiny))
-    return complex(lam), res, it, converged, v
+    return complex(lam), prob.backward_error(lam, v), it, converged, v
 
 
 # ------------------------------------------------------------------------------ counting
@@ -541,7 +562,7 @@ def _count(prob, alpha, *, known=(), max_points=200000):
         return 0
     scale = prob.scale()
     Rb = R * (1 + 1e-3) + 1e-9 * scale
-    hmax = Rb / 24.0
+    hmax = Rb / 12.0
     # shift beta of the normaliser: keep its zeros away from the left edge Re = alpha
     best = None
     for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
@@ -554,38 +575,44 @@ def _count(prob, alpha, *, known=(), max_points=200000):
             break
     _, beta, zs = best
     zcount = int(np.count_nonzero(zs.real > alpha))
-    known = np.concatenate([zs, np.asarray(known, dtype=complex).ravel()])
-    known = known[(known.real > alpha - 2 * hmax) & (np.abs(known.imag) <= Rb + 2 * hmax)]
-    known = np.concatenate([known, known.conj()])
+    zs = zs[np.abs(zs.imag) <= Rb + 2 * hmax]
     hmin = 1e-9 * scale
 
+    # step control.  Along the contour the phase of f moves at |Im(f'/f)| <= sum_j m_j / |lam - z_j|
+    # over the zeros z_j of det Delta and of the normaliser.  The normaliser's zeros are known;
+    # for those of Delta the Frobenius norm of X = Delta^{-1} Delta' (whose eigenvalues are
+    # ~ 1/(lam - z_j) for the nearby roots) is estimated from four Rademacher probes,
+    # E ||X z||^2 = ||X||_F^2, and the step is kept below (pi/8) / ||X||_F.
     rng = np.random.default_rng(99)
-    probe = rng.standard_normal(prob.n) + 1j * rng.standard_normal(prob.n)
+    probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
+    zu, zm = (np.unique(zs, return_counts=True) if zs.size else (zs, np.zeros(0)))
+    extra = np.asarray(known, dtype=complex).ravel()
+    extra = np.concatenate([extra, extra.conj()])
 
     def phase(lam):
-        """Phase of f at lam, and a safe step: a quarter of the estimated distance to the
-        nearest root, 1 / rho(Delta^{-1} Delta') by three steps of the power method
-        (near a root lam*, Delta(lam)^{-1} Delta'(lam) has an eigenvalue ~ 1/(lam - lam*))."""
+        """Phase of f at lam (mod 2 pi) and a safe step from lam."""
         F = prob.factor(lam)
         if F.singular:
             raise ConvergenceError(
                 f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
         ph, _ = F.phase_logabs()
-        dM = prob.dmatrix(lam)
-        z = probe / np.linalg.norm(probe)
-        rho = 0.0
-        for _ in range(3):
-            z = F.solve(dM @ z)
-            rho = np.linalg.norm(z)
-            if not np.isfinite(rho) or rho == 0:
-                rho = np.inf
-                break
-            z /= rho
-        h = hmax if rho == 0 else 0.25 / rho
-        if known.size:
-            h = min(h, 0.5 * float(np.min(np.abs(known - lam))))
-        return ph - np.angle(prob.delta0(lam, beta)).sum(), float(np.clip(h, hmin, hmax))
+        # Y = Delta^{-1} Delta' - diag(delta_i'/delta_i): f'/f = tr Y.  Hutchinson estimates of
+        # tr Y and ||Y||_F from the probes; their sum bounds the phase speed in both regimes
+        # (a few near roots: ||Y||_F; many small far contributions: |tr Y|).
+        d0 = prob.delta0(lam, beta)
+        ratio = (1.0 - prob.c * prob.tau_p * prob.d * np.exp(-lam * prob.tau_p)) / d0
+        Y = F.solve(prob.dmv(lam, probes)) - ratio[:, None] * probes
+        fro = np.sqrt(np.mean(np.sum(np.abs(Y) ** 2, axis=0)))
+        tr = abs(np.mean(np.sum(probes.conj() * Y, axis=0)))
+        speed = fro + tr if np.isfinite(fro) else np.inf
+        if zu.size:
+            speed += float(np.sum(zm / np.maximum(np.abs(zu - lam), hmin)))
+            speed += float(np.sum(zm / np.maximum(np.abs(zu.conj() - lam), hmin)))
+        if extra.size:
+            speed = max(speed, float(np.max(1.0 / np.maximum(np.abs(extra - lam), hmin))))
+        h = (np.pi / 6) / speed if speed > 0 else hmax
+        return ph - np.angle(d0).sum(), float(np.clip(h, hmin, hmax))
 
     corners = [complex(Rb, 0.0), complex(Rb, Rb), complex(alpha, Rb), complex(alpha, 0.0)]
     total, npts = 0.0, 0
@@ -731,10 +758,9 @@ class _Search:
             if kth_real is not None and len(reals_below) >= 2:
                 break
             lam, res, its, conv, v = _polish(p, g["est"], g["v"])
-            if not conv:
-                continue
-            m = max(g["runs"].values())
-            polished.append((lam, res, its, m, g["est"]))
+            if not conv or abs(lam - g["est"]) > 1e-3 * self.scale * max(1.0, abs(lam) / self.scale):
+                continue  # no convergence, or Newton strayed to another root than the estimate's
+            polished.append((lam, res, its, dict(g["runs"]), g["est"]))
             if kth_real is None:
                 nroots += 1 if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)) else 2
                 if nroots >= k:
@@ -783,29 +809,33 @@ def _gap_alpha(out, roots, scale):
 
 
 def _cluster(polished, scale):
-    """Merge polished roots ``(lam, residual, iterations, multiplicity, estimate)``.
+    """Merge polished roots ``(lam, residual, iterations, runs, estimate)``.
 
-    Distinct collocation clusters that polish to one root add their multiplicities."""
+    ``runs`` maps each Arnoldi run to the number of collocation eigenvalues of the group
+    it found.  Groups that polish to one root add their counts run by run, and the
+    multiplicity is the largest count of one run (a run finds every copy within its
+    radius; different runs see the same eigenvalues again)."""
     tol = 1e-7 * scale
     groups = []
-    for lam, res, its, m, _est in sorted(polished, key=lambda t: (-t[0].real, -t[0].imag)):
+    for lam, res, its, runs, _est in sorted(polished, key=lambda t: (-t[0].real, -t[0].imag)):
         for g in groups:
             if abs(g["lam"] - lam) <= tol * max(1.0, abs(lam) / scale):
-                g["m"] += m
+                for r, m in runs.items():
+                    g["runs"][r] = g["runs"].get(r, 0) + m
                 if res < g["res"]:
                     g["lam"], g["res"], g["its"] = lam, res, its
                 break
         else:
-            groups.append({"lam": lam, "res": res, "its": its, "m": m})
+            groups.append({"lam": lam, "res": res, "its": its, "runs": dict(runs)})
     roots = []
     for g in groups:
-        lam = g["lam"]
+        lam, m = g["lam"], max(g["runs"].values())
         if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
-            roots.append(Root(complex(lam.real, 0.0), g["res"], g["m"], g["its"]))
+            roots.append(Root(complex(lam.real, 0.0), g["res"], m, g["its"]))
         else:
             lam = complex(lam.real, abs(lam.imag))
-            roots.append(Root(lam, g["res"], g["m"], g["its"]))
-            roots.append(Root(lam.conjugate(), g["res"], g["m"], g["its"]))
+            roots.append(Root(lam, g["res"], m, g["its"]))
+            roots.append(Root(lam.conjugate(), g["res"], m, g["its"]))
     roots.sort(key=lambda r: (-round(r.value.real, 12), -r.value.imag))
     return roots
 

@@ -1,0 +1,179 @@
+"""Command line: ``pinsym analyze`` (one network) and ``pinsym reproduce`` (the paper's figures).
+
+Bad arguments give a one-line error on stderr and exit code 2, never a traceback.
+
+Examples
+--------
+>>> main(["analyze", "--graph", "ring:10", "--pinned", "0", "--c", "1", "--tau-p", "0.2", "--k", "2"])  # doctest: +ELLIPSIS
+network: ring:10 (n = 10, undirected), pinned [0], c = 1, tau_r = 0, tau_p = 0.2
+...
+verdict: stable (certified: no root with Re >= 0)
+0
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import PinsymError
+
+__all__ = ["main"]
+
+
+class _ArgumentError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2
+        raise _ArgumentError(message)
+
+
+def _build_parser():
+    p = _Parser(prog="pinsym", description="Stability of pinned networks with transmission and pinning delays.")
+    sub = p.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("analyze", help="rightmost roots, stability verdict and hypothesis (H) of one network")
+    a.add_argument("--graph", required=True,
+                   help="edge-list or GraphML file, or a built-in: ring:N, path:N, star:N, complete:N, "
+                        "grid:RxC, karate, er:N:p:seed")
+    a.add_argument("--directed", action="store_true", help="read an edge-list file as directed (u v: v receives from u)")
+    a.add_argument("--weight", default="weight", help="edge attribute holding weights (default: weight)")
+    a.add_argument("--pinned", required=True, help="comma-separated pinned node labels, e.g. 0,5")
+    a.add_argument("--c", type=float, required=True, help="pinning strength c >= 0")
+    a.add_argument("--tau-r", type=float, default=0.0, help="transmission delay (default 0)")
+    a.add_argument("--tau-p", type=float, default=0.0, help="pinning delay (default 0)")
+    a.add_argument("--k", type=int, default=6, help="number of rightmost roots to print (default 6)")
+    a.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    r = sub.add_parser("reproduce", help="execute the notebooks and regenerate figures/")
+    r.add_argument("--only", action="append", default=None, metavar="STEM", help="run only this notebook stem")
+    r.add_argument("--jobs", type=int, default=1, help="notebooks run in parallel (default 1)")
+    return p
+
+
+def main(argv=None):
+    """Entry point of the ``pinsym`` console script; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        args = _build_parser().parse_args(argv)
+        if args.command == "analyze":
+            return _analyze(args)
+        return _reproduce(args)
+    except _ArgumentError as exc:
+        print(f"pinsym: error: {exc}", file=sys.stderr)
+        return 2
+    except (PinsymError, OSError) as exc:
+        print(f"pinsym: error: {exc}", file=sys.stderr)
+        return 2
+
+
+# ------------------------------------------------------------------------------ analyze
+def _load_graph(spec, directed, weight):
+    import networkx as nx
+
+    from .graphs import builtin_graph
+
+    path = Path(spec)
+    if not path.exists():
+        if ":" in spec or spec.lower() == "karate":
+            return builtin_graph(spec)
+        raise PinsymError(f"graph: no such file or built-in graph: {spec!r}")
+    try:
+        if path.suffix.lower() in (".graphml", ".xml"):
+            G = nx.read_graphml(path)
+        else:
+            create = nx.DiGraph if directed else nx.Graph
+            G = nx.read_weighted_edgelist(path, create_using=create) if weight else nx.read_edgelist(path, create_using=create)
+    except Exception as exc:  # networkx raises a variety of parse errors
+        raise PinsymError(f"graph: cannot read {spec!r}: {exc}") from None
+    if G.number_of_nodes() == 0:
+        raise PinsymError(f"graph: {spec!r} has no nodes")
+    return _integer_labels(G)
+
+
+def _integer_labels(G):
+    import networkx as nx
+
+    try:
+        mapping = {u: int(u) for u in G}
+    except (TypeError, ValueError):
+        return G
+    if len(set(mapping.values())) != len(mapping):
+        return G
+    return nx.relabel_nodes(G, mapping)
+
+
+def _parse_pinned(text, G):
+    labels = [t.strip() for t in text.split(",") if t.strip()]
+    if not labels:
+        raise PinsymError(f"pinned: expected comma-separated node labels, got {text!r}")
+    out = []
+    for t in labels:
+        for cand in (t, _maybe_int(t)):
+            if cand in G:
+                out.append(cand)
+                break
+        else:
+            raise PinsymError(f"pinned: node {t!r} is not in the graph")
+    return out
+
+
+def _maybe_int(t):
+    try:
+        return int(t)
+    except ValueError:
+        return t
+
+
+def _analyze(args):
+    from .model import PinnedNetwork
+    from .spectrum import count_roots_right_of, rightmost_roots
+
+    G = _load_graph(args.graph, args.directed, args.weight)
+    pinned = _parse_pinned(args.pinned, G)
+    net = PinnedNetwork.from_graph(G, pinned=pinned, c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
+                                   weight=args.weight or None)
+    t0 = time.perf_counter()
+    roots = rightmost_roots(net, args.k)
+    dom = max(roots[:2], key=lambda r: (r.value.real, r.value.imag))
+    tol = 1e-9 * max(1.0, abs(dom.value))
+    n_rhp = 0 if dom.value.real < -tol else count_roots_right_of(net, -tol)
+    elapsed = time.perf_counter() - t0
+    bad = net.unpinned_source_components()
+    stable = n_rhp == 0
+    result = {
+        "graph": args.graph, "n": net.n, "directed": G.is_directed(), "pinned": [str(p) for p in pinned],
+        "c": net.c, "tau_r": net.tau_r, "tau_p": net.tau_p,
+        "roots": [{"re": r.value.real, "im": r.value.imag, "multiplicity": r.multiplicity,
+                   "residual": r.residual} for r in roots],
+        "stable": stable, "roots_in_closed_rhp": n_rhp,
+        "hypothesis_H": not bad, "unpinned_source_components": bad, "seconds": round(elapsed, 3),
+    }
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    kind = "directed" if G.is_directed() else "undirected"
+    print(f"network: {args.graph} (n = {net.n}, {kind}), pinned {[p for p in pinned]}, c = {net.c:g}, "
+          f"tau_r = {net.tau_r:g}, tau_p = {net.tau_p:g}")
+    print(f"{'#':>3}  {'Re lambda':>22}  {'Im lambda':>22}  {'mult':>4}  {'residual':>9}")
+    for i, r in enumerate(roots, 1):
+        print(f"{i:>3}  {r.value.real:>22.15g}  {r.value.imag:>22.15g}  {r.multiplicity:>4}  {r.residual:>9.1e}")
+    print(f"roots in the closed right half-plane: {n_rhp}")
+    print("hypothesis (H): " + ("holds" if not bad else f"fails, unpinned source components {bad}"))
+    print("verdict: " + ("stable (certified: no root with Re >= 0)" if stable else
+                         f"unstable ({n_rhp} root(s) with Re >= 0)"))
+    return 0
+
+
+# ------------------------------------------------------------------------------ reproduce
+def _reproduce(args):
+    from .reproduce import run_notebooks
+
+    return run_notebooks(only=args.only, jobs=args.jobs)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

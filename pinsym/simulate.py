@@ -1,0 +1,807 @@
+"""Time integration of the pinned network and its largest Lyapunov exponent.
+
+:func:`simulate` integrates eq. (pintransdelay) of the paper,
+
+    x_i'(t) = sum_j A_ij (x_j(t - tau_r) - x_i(t)) - c d_i (x_i(t - tau_p) - s),
+
+which in ``y = x - s`` is eq. (pintransdelayM), ``y' = -K y(t) + A y(t - tau_r) - c D y(t - tau_p)``,
+by the classical fourth-order Runge--Kutta method of steps on a uniform grid, keeping only
+the history window that the delays need.  :func:`lyapunov_exponent` estimates the largest
+Lyapunov exponent by eq. (LE), which equals the real part of the dominant characteristic root.
+
+Examples
+--------
+>>> import numpy as np
+>>> from pinsym.model import PinnedNetwork
+>>> one = PinnedNetwork(np.array([[0.0]]), pinned=[0], c=1.0, tau_p=1.0)   # y' = -y(t - 1)
+>>> traj = simulate(one, t_end=2.0, dt=0.01, history=1.0)
+>>> float(traj.x[-1, 0])              # closed form 1 - t + (t - 1)^2 / 2 at t = 2
+-0.5
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import ConvergenceError, ParameterError
+
+__all__ = ["Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt"]
+
+#: Relative tolerance for deciding that a delay is an integer multiple of ``dt`` (or that
+#: a delayed time falls on the grid): rounding of ``tau / dt`` stays far below it.
+GRID_RTOL = 1e-9
+
+#: Largest number of output values (``len(t) * n``) that :func:`simulate` allocates.
+MAX_OUTPUT_VALUES = 200_000_000
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated solution in the original coordinates.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Output times ``k * dt`` for the stored steps ``k`` (``t[0] == 0``).
+    x : ndarray, shape (T, n)
+        States ``x(t)``; the target value is ``s``, so ``x - s`` solves eq. (pintransdelayM).
+    dt : float
+        The step that was used.
+    s : float
+        The target value.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    dt: float
+    s: float
+
+    @property
+    def y(self):
+        """The deviation ``x - s`` from the target (a new array)."""
+        return self.x - self.s
+
+    def norm(self):
+        """Euclidean norm ``||x(t) - s||`` at every output time, shape (T,)."""
+        return np.linalg.norm(self.x - self.s, axis=1)
+
+
+@dataclass(frozen=True)
+class LyapunovEstimate:
+    """The largest Lyapunov exponent of the model, eq. (LE).
+
+    Attributes
+    ----------
+    value : float
+        Estimate of ``Re lambda_1``: the mean log growth per unit time over the segments
+        after the transient.
+    stderr : float
+        Standard error of ``value`` from batch means of the per-segment log growth.
+    running : ndarray, shape (segments,)
+        The running estimate of eq. (LE), ``sum_{k<=N} log(|eta_k| / |eta_{k-1}|) / (N tau_m)``.
+    segments : int
+        Number of segments integrated.
+    converged : bool
+        Whether ``stderr`` and ``drift`` are both at most ``atol + rtol * |value|``.
+    segment_length : float
+        Length of one segment, ``M * dt`` with ``M = round(tau_m / dt)``.
+    dt : float
+        The integration step.
+    t_end : float
+        Total simulated time, ``segments * segment_length``.
+    transient : int
+        Number of leading segments left out of ``value`` and ``stderr``.
+    drift : float
+        Difference of the mean growth rates of the last two quarters of the segments, a check
+        that the transient is over.
+    log_growth : ndarray, shape (segments,)
+        ``log(|eta_k| / |eta_{k-1}|)`` for each segment.
+    """
+
+    value: float
+    stderr: float
+    running: np.ndarray
+    segments: int
+    converged: bool
+    segment_length: float
+    dt: float
+    t_end: float
+    transient: int
+    drift: float
+    log_growth: np.ndarray
+
+
+# ---------------------------------------------------------------------- public functions
+def default_dt(net):
+    """The default step of :func:`simulate` and :func:`lyapunov_exponent`.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+
+    Returns
+    -------
+    float
+        ``h0 = min(0.1 / (max_i L_ii + c), tau_min / 10)``, with ``tau_min`` the smallest
+        positive delay (terms that are absent are left out; ``h0 = 0.1`` if none is left),
+        then decreased to the largest ``g / N`` (``N`` integer) below ``h0`` where ``g``
+        is a common divisor of the positive delays, so that every delay is a whole number
+        of steps.  If the two delays have no common divisor ``g >= h0 / 4`` (ratio not a
+        fraction with denominator <= 1000), only ``tau_min`` is divided exactly.
+
+    Notes
+    -----
+    ``0.1 / (max L_ii + c)`` keeps ``h |lambda| <= 0.2`` for the instantaneous rates (the
+    eigenvalues of ``K`` and of ``L + cD`` when delays vanish have modulus at most
+    ``2 max L_ii + c``), well inside the RK4 stability interval (2.78) and with a local
+    error ~ ``(h lambda)^5 / 120 < 3e-6`` relative per step; ``tau_min / 10`` resolves
+    the delay-induced oscillations, whose frequencies near a stability boundary are of
+    order ``pi / (2 tau)``.  A step that divides the delays puts every breakpoint of the
+    solution on the grid, which keeps the method fourth-order (see :func:`simulate`).
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from pinsym.model import PinnedNetwork
+    >>> net = PinnedNetwork.from_graph(nx.cycle_graph(5), pinned=[0], c=1.0, tau_r=0.3, tau_p=0.7)
+    >>> default_dt(net)        # h0 = min(0.1 / (2 + 1), 0.3 / 10) = 0.03; g = 0.1 divides both: 0.1 / 4
+    0.025
+    """
+    taus = [t for t in (net.tau_r, net.tau_p) if t > 0]
+    rate = float(np.max(net.degrees)) + (net.c if net.m else 0.0)
+    bounds = []
+    if rate > 0:
+        bounds.append(0.1 / rate)
+    if taus:
+        bounds.append(min(taus) / 10.0)
+    h0 = min(bounds) if bounds else 0.1
+    if not taus:
+        return h0
+    tmin, tmax = min(taus), max(taus)
+    base = tmin
+    if tmax != tmin:
+        frac = Fraction(tmax / tmin).limit_denominator(1000)
+        if abs(frac - tmax / tmin) <= GRID_RTOL * (tmax / tmin):
+            g = tmin / frac.denominator      # tmin = q g, tmax = p g
+            if g >= h0 / 4:
+                base = g
+    return base / math.ceil(base / h0 * (1 - GRID_RTOL))
+
+
+def simulate(net, t_end, dt=None, history=None, s=0.0, store_every=1):
+    """Integrate the pinned network with delays from a given history.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        The network; ``L`` dense or scipy.sparse (then every product is a sparse matvec).
+    t_end : float
+        Final time, ``> 0``.  The integration takes ``N = ceil(t_end / dt)`` steps, so the
+        last time is ``N * dt``, within one step of ``t_end`` (equal if ``dt`` divides it).
+    dt : float, optional
+        Step, ``0 < dt <= min`` of the positive delays.  Default :func:`default_dt`.
+    history : float, array_like of shape (n,) or callable, optional
+        The initial function ``x(t)`` on ``[-max(tau_r, tau_p), 0]``: a constant (scalar or
+        one value per node) or a callable ``phi(t) -> (n,)``.  Default: the constant
+        ``s + 1`` (every agent one unit away from the target).
+    s : float
+        Target value of the pinning controllers.
+    store_every : int
+        Keep every ``store_every``-th step (and always the first and the last).
+
+    Returns
+    -------
+    Trajectory
+        ``t`` of shape (T,) and ``x`` of shape (T, n).
+
+    Raises
+    ------
+    ParameterError
+        If ``t_end``, ``dt``, ``s`` or ``store_every`` is invalid, if ``dt`` exceeds a positive
+        delay, if ``history`` (or a value it returns) has the wrong shape or is not finite,
+        or if the output would exceed :data:`MAX_OUTPUT_VALUES` values.
+
+    Notes
+    -----
+    *Method.*  With ``M0`` the undelayed part (``K``, plus ``-A`` if ``tau_r = 0`` and ``cD``
+    if ``tau_p = 0``) the model reads ``y' = -M0 y + g(t)``, where the forcing ``g`` collects
+    the delayed terms.  A step is classical RK4; its stages need ``g`` at ``t_k``,
+    ``t_k + dt/2`` and ``t_k + dt``, i.e. ``y`` at ``t - tau``, which for ``dt <= tau`` lies in
+    the stored past.  Those values come from the cubic Hermite interpolant of the stored
+    ``y_j`` and ``y'_j`` on the grid interval that contains them (exactly ``y_j`` on the grid),
+    and from ``history`` itself before ``t = 0``.  Because ``g`` on the next
+    ``floor(tau_min / dt)`` steps depends only on stored values, it is computed for a whole
+    block of steps at once (one matrix product with ``A``); with ``M0`` diagonal a step
+    is then ``y <- P * y + F_k`` with the RK4 polynomial ``P`` of ``-dt M0``.  For
+    ``tau_r = 0`` and a dense ``L`` (``n <= 1000``) the matrices of the RK4 step are
+    precomputed; otherwise each stage is a matvec.  Only the window of ``y`` and ``y'``
+    that the delays reach back to is kept: a buffer of about ``2 (max(tau) / dt + block) + 20``
+    rows, shifted back to its start when full (amortised O(1) per step, and every delayed
+    lookup a contiguous slice), so memory does not grow with ``t_end``; output is kept every
+    ``store_every`` steps.
+
+    *Order.*  RK4 has local error ``O(dt^5)`` if the stage forcings are accurate to
+    ``O(dt^4)``.  The Hermite interpolant has error ``dt^4 max|y''''| / 384`` plus the
+    propagated ``O(dt^4)`` errors of the stored ``y_j, y'_j``, so the global error is
+    ``O(dt^4)`` as long as ``y`` is smooth on every step and on every interpolation
+    interval.  The solution of a DDE is not smooth at the breakpoints ``t = 0`` (``y'``
+    jumps), ``t = tau`` (``y''`` jumps), ``t = 2 tau``, ...; when ``dt`` divides the delays they
+    are grid points and the order is 4 (verified in the tests: fitted order 4.0).  When it
+    does not, the step across ``t = tau`` integrates a forcing with a kink, and the global
+    error becomes ``O(dt^2)`` with a small constant (about ``dt^2 / 100`` times the jump of the
+    forcing's slope at ``t = tau``; ``8e-5`` at ``dt = 0.1`` for ``y' = -y(t - 1)``),
+    unless the history joins the solution smoothly at ``t = 0``, e.g. an exponential
+    solution (then order 4 again, also verified).  :func:`default_dt` therefore divides the
+    delays whenever it can.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from pinsym.model import PinnedNetwork
+    >>> net = PinnedNetwork.from_graph(nx.cycle_graph(6), pinned=[0], c=1.0, tau_r=0.1, tau_p=0.2)
+    >>> traj = simulate(net, t_end=50.0, history=3.0, s=1.0, store_every=100)
+    >>> traj.dt, traj.x.shape, float(traj.t[-1])       # default dt = tau_r / 10
+    (0.01, (51, 6), 50.0)
+    >>> bool(abs(traj.x[-1] - 1.0).max() < abs(traj.x[0] - 1.0).max())   # converges to s
+    True
+    """
+    _check_net(net)
+    t_end = _positive("t_end", t_end)
+    s = _finite("s", s)
+    store_every = _positive_int("store_every", store_every)
+    dt = _check_dt(net, dt)
+    hist = _History(history, net.n, s, default=1.0)
+    nsteps = max(1, math.ceil(t_end / dt * (1 - GRID_RTOL)))
+    keep = np.arange(0, nsteps + 1, store_every)
+    if keep[-1] != nsteps:
+        keep = np.append(keep, nsteps)
+    if keep.size * net.n > MAX_OUTPUT_VALUES:
+        raise ParameterError(f"store_every: {store_every} keeps {keep.size} x {net.n} values, more than "
+                             f"{MAX_OUTPUT_VALUES}; increase store_every")
+    xs = np.empty((keep.size, net.n))
+    stepper = _Stepper(net, dt, hist)
+    xs[0] = stepper.y + s
+    pos = 1
+    k = 0
+    while k < nsteps:
+        b = min(stepper.block, nsteps - k)
+        Y = stepper.step(b)
+        # stored steps in (k, k + b]
+        hi = np.searchsorted(keep, k + b, side="right")
+        sel = keep[pos:hi]
+        if sel.size:
+            xs[pos:hi] = Y[sel - k - 1]
+            xs[pos:hi] += s
+            pos = hi
+        k += b
+    t = keep * dt
+    t.setflags(write=False)
+    xs.setflags(write=False)
+    return Trajectory(t=t, x=xs, dt=dt, s=s)
+
+
+def lyapunov_exponent(net, t_end=None, dt=None, *, seed=0, rtol=1e-3, atol=1e-4, discard=0.5,
+                      batches=16, t_max=None, max_steps=2_000_000, strict=True):
+    """Largest Lyapunov exponent of the model, eq. (LE) of the paper.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+    t_end : float, optional
+        Fixed simulated time.  Default ``None``: adaptive, starting from 400 segments and
+        doubling the time until converged (or ``t_max`` is reached).
+    dt : float, optional
+        Step; default :func:`default_dt`.
+    seed : int or numpy.random.Generator
+        Seed of the random initial history ``phi(t) = v0 + (t / tau_m) v1`` with ``v0, v1``
+        standard normal vectors, which excites every mode with probability one.
+    rtol, atol : float
+        Convergence when ``stderr`` and ``drift`` are both ``<= atol + rtol * |value|``.
+    discard : float
+        Fraction ``0 <= discard < 1`` of the leading segments treated as transient.
+    batches : int
+        Number of batches ``>= 2`` for the batch-means standard error.
+    t_max : float, optional
+        Largest simulated time of the adaptive mode; default ``max_steps * dt``.
+    max_steps : int
+        Cap on the number of steps of the adaptive mode (2e6 steps of an ``n = 100``
+        network take about 20 s).
+    strict : bool
+        Raise :class:`ConvergenceError` if the estimate has not converged (default);
+        with ``False`` return it with ``converged=False``.
+
+    Returns
+    -------
+    LyapunovEstimate
+
+    Raises
+    ------
+    ParameterError
+        For an invalid ``t_end``, ``dt``, ``rtol``, ``atol``, ``discard``, ``batches``,
+        ``t_max`` or ``max_steps``.
+    ConvergenceError
+        If ``strict`` and the estimate did not converge; ``diagnostics`` holds the estimate.
+
+    Notes
+    -----
+    Eq. (LE) of [1]_: with ``tau_m = max(tau_r, tau_p)`` and segments
+    ``eta_k(theta) = y(k tau_m + theta)``, ``theta in [0, tau_m]``,
+    ``Re lambda_1 = lim (1 / (N tau_m)) sum_{k=1}^N log(|eta_k| / |eta_{k-1}|)``.  The function
+    norm ``|eta_k|`` is the Euclidean norm of the solution sampled at the ``M = round(tau_m / dt)``
+    grid points of the segment (the paper's "finite-dimensional vector"); when ``dt`` does not
+    divide ``tau_m`` the segment is ``M dt`` long (the limit does not depend on the length).
+    After each segment the whole stored history window is divided by ``|eta_k|``; the model
+    is linear, so this only rescales the future, and neither underflow (stable networks)
+    nor overflow (unstable ones) can occur.  Without delays (an ODE) a segment is
+    ``1 / (max L_ii + c)`` long, over which the solution grows at most by ``e^2``.
+
+    The running estimate of eq. (LE) carries an ``O(1 / N)`` transient bias, so ``value``
+    is the mean of the per-segment log growth over the segments after the first
+    ``discard`` fraction, divided by the segment length; ``stderr`` is the standard error
+    of the means of ``batches`` consecutive batches of them, and ``drift`` the difference
+    between the rates of the last two quarters.  A complex dominant pair makes the
+    per-segment growth oscillate; the batch means then give a conservative error.  ``stderr``
+    is a statistical error: a transient that has not quite died out biases ``value`` by an
+    amount of the order of ``drift``, which the convergence test bounds by the same tolerance.
+    (Checked against independently computed rightmost roots: on the paper's network,
+    ``n = 97``, ``c = 0.1``, ``tau_r = tau_p = 0.1``, the default run stops after 40 time
+    units with an error of ``4e-6``, while the running estimate of eq. (LE) itself is still
+    off by a factor 3.5 at that time and by 5 % after 2000 time units.)
+
+    References
+    ----------
+    .. [1] W. Lu, F. M. Atay, "Local pinning of networks of multi-agent systems with
+       transmission and pinning delays", IEEE Trans. Automat. Control.
+
+    Examples
+    --------
+    One pinned node alone, ``y' = -c y(t - tau)``: the exponent is ``Re W_0(-c tau) / tau``.
+
+    >>> import numpy as np
+    >>> from scipy.special import lambertw
+    >>> from pinsym.model import PinnedNetwork
+    >>> one = PinnedNetwork(np.array([[0.0]]), pinned=[0], c=1.0, tau_p=1.0)
+    >>> est = lyapunov_exponent(one)
+    >>> exact = lambertw(-1.0).real
+    >>> bool(abs(est.value - exact) < 1e-3), est.converged
+    (True, True)
+    """
+    _check_net(net)
+    dt = _check_dt(net, dt)
+    rtol = _finite("rtol", rtol, nonneg=True)
+    atol = _finite("atol", atol, nonneg=True)
+    if rtol == 0 and atol == 0:
+        raise ParameterError("atol: rtol and atol cannot both be 0")
+    discard = _finite("discard", discard, nonneg=True)
+    if discard >= 1:
+        raise ParameterError(f"discard: expected a fraction in [0, 1), got {discard!r}")
+    batches = _positive_int("batches", batches)
+    if batches < 2:
+        raise ParameterError(f"batches: expected an integer >= 2, got {batches!r}")
+    max_steps = _positive_int("max_steps", max_steps)
+
+    tau_m = net.max_delay
+    if tau_m == 0:
+        rate = float(np.max(net.degrees)) + (net.c if net.m else 0.0)
+        tau_m = 1.0 / rate if rate > 0 else 1.0
+        tau_m = max(tau_m, dt)
+    M = max(1, round(tau_m / dt))
+    seg_len = M * dt
+    if t_end is not None:
+        t_end = _positive("t_end", t_end)
+        targets = [max(1, math.ceil(t_end / seg_len * (1 - GRID_RTOL)))]
+    else:
+        t_max = max_steps * dt if t_max is None else _positive("t_max", t_max)
+        cap = max(1, min(int(t_max / seg_len), max_steps // M))
+        targets = []
+        N = min(400, cap)
+        while True:
+            targets.append(N)
+            if N >= cap:
+                break
+            N = min(2 * N, cap)
+
+    rng = np.random.default_rng(seed)
+    v0 = rng.standard_normal(net.n)
+    v1 = rng.standard_normal(net.n)
+    scale_t = net.max_delay if net.max_delay > 0 else 1.0
+
+    def phi(t):
+        return v0 + (t / scale_t) * v1
+
+    hist = _History(phi if net.max_delay > 0 else v0, net.n, 0.0, default=1.0)
+    stepper = _Stepper(net, dt, hist)
+    # |eta_0|: the history sampled at the M grid points of (-tau_m, 0]
+    if net.max_delay > 0:
+        past = np.array([hist(-j * dt) for j in range(M)])
+    else:
+        past = np.repeat(v0[None, :], M, axis=0)
+    norm_prev = float(np.linalg.norm(past))
+    stepper.scale(1.0 / norm_prev)
+
+    logs = []
+    est = None
+    for N in targets:
+        while len(logs) < N:
+            ss = 0.0
+            done = 0
+            while done < M:
+                b = min(stepper.block, M - done)
+                Y = stepper.step(b)
+                ss += float(np.einsum("ij,ij->", Y, Y))
+                done += b
+            r = math.sqrt(ss)
+            if not (r > 0 and math.isfinite(r)):
+                raise ConvergenceError(
+                    f"lyapunov_exponent: segment {len(logs) + 1} has norm {r!r}; the solution "
+                    f"vanished or overflowed within one segment of length {seg_len:g}",
+                    {"segments": len(logs), "norm": r, "segment_length": seg_len, "dt": dt})
+            logs.append(math.log(r))
+            stepper.scale(1.0 / r)
+        est = _summarise(np.array(logs), seg_len, dt, discard, batches, rtol, atol)
+        if est.converged:
+            break
+    if strict and not est.converged:
+        raise ConvergenceError(
+            f"lyapunov_exponent: not converged after {est.segments} segments (t = {est.t_end:g}): "
+            f"value {est.value:.6g}, stderr {est.stderr:.3g}, drift {est.drift:.3g}, tolerance "
+            f"{atol + rtol * abs(est.value):.3g}; pass a larger t_end/t_max or strict=False",
+            {"value": est.value, "stderr": est.stderr, "drift": est.drift,
+             "segments": est.segments, "t_end": est.t_end, "estimate": est})
+    return est
+
+
+# ---------------------------------------------------------------------- the integrator
+class _History:
+    """The initial function in ``y = x - s``; callable on ``t <= 0``."""
+
+    def __init__(self, history, n, s, default):
+        self.n = n
+        self.factor = 1.0
+        if history is None:
+            history = s + default
+        if callable(history):
+            self.func = history
+            self.const = None
+            self.s = s
+            self.const0 = self._eval(0.0)
+        else:
+            try:
+                v = np.array(history, dtype=float)
+            except (TypeError, ValueError):
+                raise ParameterError(f"history: expected a number, an array of shape ({n},) or a "
+                                     f"callable, got {history!r}") from None
+            if v.ndim == 0:
+                v = np.full(n, float(v))
+            if v.shape != (n,):
+                raise ParameterError(f"history: expected a scalar or shape ({n},), got shape {v.shape}")
+            if not np.all(np.isfinite(v)):
+                raise ParameterError(f"history: values must be finite, got {v!r}")
+            self.func = None
+            self.const = v - s
+            self.const0 = self.const
+
+    def _eval(self, t):
+        try:
+            v = np.asarray(self.func(t), dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"history: phi({t!r}) cannot be read as a float vector ({exc})") from None
+        if v.ndim == 0:
+            v = np.full(self.n, float(v))
+        if v.shape != (self.n,):
+            raise ParameterError(f"history: phi({t!r}) has shape {v.shape}, expected ({self.n},)")
+        if not np.all(np.isfinite(v)):
+            raise ParameterError(f"history: phi({t!r}) is not finite: {v!r}")
+        return v - self.s
+
+    def __call__(self, t):
+        if self.func is None:
+            return self.factor * self.const
+        return self.factor * self._eval(t)
+
+
+class _Stepper:
+    """RK4 method of steps for ``y' = -M0 y + sum_q B_q y(t - tau_q)``.
+
+    The stored window is a linear buffer (rows ``j - base`` for grid index ``j``) that is
+    shifted back to its start when full, so every delayed lookup is a contiguous slice.
+    """
+
+    def __init__(self, net, dt, hist):
+        n = net.n
+        h = dt
+        self.n, self.h, self.hist = n, h, hist
+        c = net.c if net.m else 0.0
+        d = np.asarray(net.pinned_mask)
+        idx = np.asarray(net.pinned, dtype=np.intp)
+        tr, tp = net.tau_r, net.tau_p
+        # undelayed part M0 (y' = -M0 y + ...)
+        if tr > 0:
+            m0 = np.asarray(net.degrees, dtype=float).copy()
+            if tp == 0:
+                m0 = m0 + c * d
+            self.mode, self.M0 = "diag", m0
+        else:
+            M0 = net.L + c * net.D if tp == 0 and c else net.L
+            if net.is_sparse:
+                self.mode, self.M0 = "stage", sp.csr_matrix(M0)
+            else:
+                self.M0 = np.array(M0, dtype=float)
+                self.mode = "dense" if n <= 1000 else "stage"
+        # delayed groups: (tau, kind, operator)
+        groups = []
+        A = net.A
+        has_A = (A.nnz > 0) if sp.issparse(A) else bool(np.any(A))
+        if tr > 0 and tp > 0 and tr == tp:
+            op = A - c * net.D if c else A
+            groups.append((tr, "mat", sp.csr_matrix(op) if sp.issparse(op) else np.array(op)))
+        else:
+            if tr > 0 and has_A:
+                groups.append((tr, "mat", A))
+            if tp > 0 and c and idx.size:
+                groups.append((tp, "pin", idx))
+        self.c = c
+        # interpolation data per group and stage offset (0 and 1/2)
+        self.groups = []
+        B = 1024
+        back = 1
+        for tau, kind, op in groups:
+            offs = []
+            for s_off in (0.0, 0.5):
+                u = s_off - tau / h
+                i0 = math.floor(u)
+                sig = u - i0
+                if sig < GRID_RTOL * max(1.0, tau / h):
+                    sig = 0.0
+                elif sig > 1 - GRID_RTOL * max(1.0, tau / h):
+                    sig, i0 = 0.0, i0 + 1
+                top = i0 + (1 if sig > 0 else 0)    # largest relative index used
+                limit = -top if s_off == 0.0 else 1 - top
+                B = min(B, limit)
+                back = max(back, -i0)
+                w = _hermite(sig)
+                offs.append((i0, sig, (w[0], w[1] * h, w[2], w[3] * h)))
+            opT = op.T if kind == "mat" and not sp.issparse(op) else op
+            self.groups.append((kind, op, opT, offs))
+        if B < 1:
+            raise ParameterError(f"dt: {dt!r} exceeds the smallest positive delay")
+        B = max(1, min(B, 2 ** 20 // max(n, 1)))
+        self.block = B
+        self.back = back
+        self.cap = cap = 2 * (back + B + 2) + 16
+        self.Ybuf = np.zeros((cap, n))
+        self.Fbuf = np.zeros((cap, n))
+        self.base = -back          # grid index of buffer row 0
+        self.k = 0
+        # RK4 step operators
+        if self.mode == "diag":
+            m0 = self.M0
+            self.P, self.C0, self.Ch, self.C1 = _rk4_operators(lambda v: m0 * v, np.ones(n), np.zeros(n), h)
+        elif self.mode == "dense":
+            M0 = self.M0
+            ops = _rk4_operators(lambda v: M0 @ v, np.eye(n), np.zeros((n, n)), h)
+            self.P, self.C0T, self.ChT, self.C1T = ops[0], ops[1].T, ops[2].T, ops[3].T
+        # history in the buffer: y_j for j = -back .. 0 (y'_j, j < 0, is never used; nor is y_j
+        # for j h < -max_delay, which only off-grid delays reach, so phi is not called there)
+        tmin = -net.max_delay
+        for j in range(-back, 1):
+            self.Ybuf[j - self.base] = hist(max(j * h, tmin))
+        y0 = self.Ybuf[-self.base].copy()
+        G0, _ = self._forcing(0, 0)
+        self.Fbuf[-self.base] = G0[0] - self._apply_M0(y0[None, :])[0]
+        self.y = y0
+
+    # -------------------------------------------------------------- pieces
+    def _apply_M0(self, Y):
+        """Rows of ``Y`` times ``M0^T`` (i.e. ``M0 @ y`` for each row ``y``)."""
+        if self.mode == "diag":
+            return Y * self.M0
+        if sp.issparse(self.M0):
+            return np.asarray((self.M0 @ Y.T).T)
+        return Y @ self.M0.T
+
+    def _delayed(self, k, rows, off, cols):
+        """Delayed values ``y((j + s_off) h - tau)`` for ``j = k .. k + rows - 1``, a new array."""
+        i0, sig, w = off
+        r = k + i0 - self.base
+        Yb, Fb = self.Ybuf, self.Fbuf
+        if cols is None:
+            if sig == 0.0:
+                V = Yb[r:r + rows]          # a view: the callers copy (concatenate)
+            else:
+                V = w[0] * Yb[r:r + rows]
+                V += w[1] * Fb[r:r + rows]
+                V += w[2] * Yb[r + 1:r + 1 + rows]
+                V += w[3] * Fb[r + 1:r + 1 + rows]
+        else:
+            if sig == 0.0:
+                V = Yb[r:r + rows, cols]
+            else:
+                V = (w[0] * Yb[r:r + rows, cols] + w[1] * Fb[r:r + rows, cols]
+                     + w[2] * Yb[r + 1:r + 1 + rows, cols] + w[3] * Fb[r + 1:r + 1 + rows, cols])
+        if sig > 0 and k + i0 < 0:
+            # before t = 0: the history itself (the stored y'_0 is y'(0+), not phi'(0-))
+            for q in range(min(rows, -(k + i0))):
+                v = self.hist((k + i0 + q + sig) * self.h)
+                V[q] = v if cols is None else v[cols]
+        return V
+
+    def _forcing(self, k, b):
+        """Delayed forcing ``g`` at ``t_j`` (``j = k .. k + b``) and at ``t_j + h/2`` (``j < k + b``)."""
+        G0 = Gh = None
+        for kind, op, opT, (o0, oh) in self.groups:
+            if kind == "pin":
+                if G0 is None:
+                    G0, Gh = np.zeros((b + 1, self.n)), np.zeros((b, self.n))
+                G0[:, op] -= self.c * self._delayed(k, b + 1, o0, op)
+                if b:
+                    Gh[:, op] -= self.c * self._delayed(k, b, oh, op)
+                continue
+            V = np.concatenate((self._delayed(k, b + 1, o0, None), self._delayed(k, b, oh, None)))
+            G = np.asarray((op @ V.T).T) if sp.issparse(op) else V @ opT
+            if G0 is None:
+                G0, Gh = G[:b + 1], G[b + 1:]
+            else:
+                G0 += G[:b + 1]
+                Gh += G[b + 1:]
+        if G0 is None:
+            G0, Gh = np.zeros((b + 1, self.n)), np.zeros((b, self.n))
+        return G0, Gh
+
+    def scale(self, factor):
+        """Multiply the stored window (and the history) by ``factor``."""
+        self.Ybuf *= factor
+        self.Fbuf *= factor
+        self.y = self.Ybuf[self.k - self.base]
+        self.hist.factor *= factor
+
+    def step(self, b):
+        """Advance ``b <= block`` steps; return ``y`` at the new grid points, shape (b, n).
+
+        The result is a view into the buffer, valid until the next call of ``step`` or ``scale``.
+        """
+        k, h = self.k, self.h
+        if k + 1 + b - self.base > self.cap:
+            lo = k - self.back - self.base            # keep grid indices k - back .. k
+            keep = self.back + 1
+            self.Ybuf[:keep] = self.Ybuf[lo:lo + keep]
+            self.Fbuf[:keep] = self.Fbuf[lo:lo + keep]
+            self.base = k - self.back
+            self.y = self.Ybuf[self.back]
+        G0, Gh = self._forcing(k, b)
+        r = k + 1 - self.base
+        Y = self.Ybuf[r:r + b]
+        y = self.y
+        if self.mode == "diag":
+            F = self.C0 * G0[:-1]
+            F += self.Ch * Gh
+            F += self.C1 * G0[1:]
+            P = self.P
+            for j in range(b):
+                yj = Y[j]
+                np.multiply(P, y, out=yj)
+                yj += F[j]
+                y = yj
+        elif self.mode == "dense":
+            F = G0[:-1] @ self.C0T
+            F += Gh @ self.ChT
+            F += G0[1:] @ self.C1T
+            P = self.P
+            for j in range(b):
+                yj = Y[j]
+                np.matmul(P, y, out=yj)
+                yj += F[j]
+                y = yj
+        else:
+            M0 = self.M0
+            for j in range(b):
+                g0, gh, g1 = G0[j], Gh[j], G0[j + 1]
+                k1 = g0 - M0 @ y
+                k2 = gh - M0 @ (y + (0.5 * h) * k1)
+                k3 = gh - M0 @ (y + (0.5 * h) * k2)
+                k4 = g1 - M0 @ (y + h * k3)
+                Y[j] = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                y = Y[j]
+        Fd = self.Fbuf[r:r + b]
+        np.subtract(G0[1:], self._apply_M0(Y), out=Fd)
+        self.y = Y[-1]
+        self.k = k + b
+        return Y
+
+
+def _rk4_operators(apply, I, Z, h):
+    """``P, C0, Ch, C1`` with RK4 step ``y+ = P y + C0 g0 + Ch gh + C1 g1`` for ``y' = -M0 y + g``.
+
+    ``I`` and ``Z`` are the identity and zero (matrices, or ones and zeros vectors for a
+    diagonal ``M0``); by linearity the step applied to them gives the operators.
+    """
+
+    def step(y, g0, gh, g1):
+        k1 = g0 - apply(y)
+        k2 = gh - apply(y + (0.5 * h) * k1)
+        k3 = gh - apply(y + (0.5 * h) * k2)
+        k4 = g1 - apply(y + h * k3)
+        return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    return step(I, Z, Z, Z), step(Z, I, Z, Z), step(Z, Z, I, Z), step(Z, Z, Z, I)
+
+
+def _hermite(s):
+    """Cubic Hermite weights ``(h00, h10, h01, h11)`` at ``s in [0, 1)``."""
+    s2, s3 = s * s, s * s * s
+    return (2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2)
+
+
+def _summarise(logs, seg_len, dt, discard, batches, rtol, atol):
+    N = logs.size
+    running = np.cumsum(logs) / (seg_len * np.arange(1, N + 1))
+    start = min(int(discard * N), N - 1)
+    tail = logs[start:] / seg_len
+    value = float(tail.mean())
+    nb = min(batches, tail.size)
+    if nb >= 2:
+        means = np.array([chunk.mean() for chunk in np.array_split(tail, nb)])
+        stderr = float(means.std(ddof=1) / math.sqrt(nb))
+        q = tail.size // 2
+        drift = float(abs(tail[q: q + (tail.size - q) // 2].mean() - tail[q + (tail.size - q) // 2:].mean())) \
+            if tail.size >= 4 else math.inf
+    else:
+        stderr = drift = math.inf
+    tol = atol + rtol * abs(value)
+    converged = bool(stderr <= tol and drift <= tol)
+    running.setflags(write=False)
+    logs = logs.copy()
+    logs.setflags(write=False)
+    return LyapunovEstimate(value=value, stderr=stderr, running=running, segments=int(N),
+                            converged=converged, segment_length=seg_len, dt=dt,
+                            t_end=N * seg_len, transient=int(start), drift=drift, log_growth=logs)
+
+
+# ---------------------------------------------------------------------- validation
+def _finite(name, value, nonneg=False):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name}: expected a finite real number, got {value!r} ({type(value).__name__})")
+    x = float(value)
+    if not math.isfinite(x) or (nonneg and x < 0):
+        kind = "finite real number >= 0" if nonneg else "finite real number"
+        raise ParameterError(f"{name}: expected a {kind}, got {value!r}")
+    return x
+
+
+def _positive(name, value):
+    x = _finite(name, value)
+    if x <= 0:
+        raise ParameterError(f"{name}: expected a finite real number > 0, got {value!r}")
+    return x
+
+
+def _positive_int(name, value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise ParameterError(f"{name}: expected an integer >= 1, got {value!r} ({type(value).__name__})")
+    if value < 1:
+        raise ParameterError(f"{name}: expected an integer >= 1, got {value!r}")
+    return int(value)
+
+
+def _check_net(net):
+    from .model import PinnedNetwork
+
+    if not isinstance(net, PinnedNetwork):
+        raise ParameterError(f"net: expected a PinnedNetwork, got {type(net).__name__}")
+
+
+def _check_dt(net, dt):
+    if dt is None:
+        return default_dt(net)
+    dt = _positive("dt", dt)
+    taus = [t for t in (net.tau_r, net.tau_p) if t > 0]
+    if taus and dt > min(taus) * (1 + GRID_RTOL):
+        raise ParameterError(f"dt: {dt!r} exceeds the smallest positive delay {min(taus)!r}; the method "
+                             f"of steps needs dt <= min(tau_r, tau_p) over the positive delays")
+    return dt

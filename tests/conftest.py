@@ -1,0 +1,22 @@
+"""Shared fixtures: precision and figure hygiene (see STYLE.md)."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import mpmath as mp  # noqa: E402
+import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _restore_mpmath_precision():
+    prec = mp.mp.prec
+    yield
+    mp.mp.prec = prec
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")

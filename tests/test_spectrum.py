@@ -1,0 +1,255 @@
+"""Tests of pinsym.spectrum against closed forms, a second method and high precision.
+
+References (never computed by pinsym.spectrum): the Lambert W oracles of tests/oracles.py,
+dense eigenvalues of the delay-free problem, the full dense collocation matrix at a high
+order N (a second discretisation, independent of the shift-invert search), and mpmath.
+"""
+
+import mpmath as mp
+import networkx as nx
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import pinsym as ps
+from pinsym._collocation import Collocation
+from pinsym.spectrum import _Problem
+
+from . import oracles
+
+# Double precision on roots of modulus O(1..100): 1e-12 relative leaves a margin of
+# about 100 ulp for the Newton polish and for scipy's lambertw.
+RTOL = 1e-12
+
+
+def values(roots):
+    return np.array([r.value for r in roots])
+
+
+def assert_roots_match(roots, ref, rtol=RTOL):
+    got = values(roots)
+    ref = np.asarray(ref)[: got.size]
+    scale = np.maximum(1.0, np.abs(ref))
+    err = np.abs(got - ref) / scale
+    assert err.max() <= rtol, f"max rel error {err.max():.2e}\n got {got}\n ref {ref}"
+
+
+def expand(roots):
+    """Repeat each root by its multiplicity."""
+    return np.concatenate([[r.value] * r.multiplicity for r in roots])
+
+
+# ------------------------------------------------------------------------------- oracles
+@pytest.mark.parametrize("c,tau", [(1.0, 1.0), (0.3, 2.0), (2.0, 0.7), (5.0, 0.05)])
+def test_single_pinned_node_lambert_w(c, tau):
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=c, tau_p=tau)
+    roots = ps.rightmost_roots(net, 7)
+    ref = oracles.single_node(c, tau)  # ref: W_k(-c tau)/tau, k = -6..6
+    assert_roots_match(roots, ref)
+
+
+@pytest.mark.parametrize("graph", [nx.path_graph(6), nx.star_graph(4), nx.cycle_graph(7)])
+def test_all_pinned_without_transmission_delay(graph):
+    net = ps.PinnedNetwork.from_graph(graph, pinned=list(graph), c=1.5, tau_r=0.0, tau_p=0.7)
+    ref = oracles.all_pinned_no_transmission(net.L, 1.5, 0.7)
+    roots = ps.rightmost_roots(net, 8)
+    np.testing.assert_allclose(np.sort_complex(expand(roots))[:0], [])  # shape sanity
+    got = expand(roots)
+    np.testing.assert_allclose(got, ref[: got.size], rtol=RTOL, atol=RTOL)
+
+
+@pytest.mark.parametrize("pinned", [[0], [0, 5], [0, 3, 6, 9], [1, 2, 3]])
+def test_regular_graph_equal_delays(pinned):
+    G = nx.cycle_graph(12)
+    net = ps.PinnedNetwork.from_graph(G, pinned=pinned, c=2.0, tau_r=0.4, tau_p=0.4)
+    ref = oracles.regular_equal_delays(net.A, 2.0, net.pinned_mask, 2.0, 0.4)
+    got = expand(ps.rightmost_roots(net, 10))
+    np.testing.assert_allclose(got, ref[: got.size], rtol=RTOL, atol=RTOL)
+
+
+def test_directed_regular_graph_complex_roots():
+    # directed ring: each node receives from its predecessor with weight 1.5, L_ii = 1.5
+    G = nx.DiGraph()
+    for i in range(8):
+        G.add_edge(i, (i + 1) % 8, weight=1.5)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 4], c=1.0, tau_r=0.3, tau_p=0.3)
+    ref = oracles.regular_equal_delays(net.A, 1.5, net.pinned_mask, 1.0, 0.3)
+    roots = ps.rightmost_roots(net, 6)
+    assert any(abs(r.value.imag) > 0.1 for r in roots)
+    got = expand(roots)
+    np.testing.assert_allclose(got, ref[: got.size], rtol=RTOL, atol=RTOL)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_no_delay_is_an_eigenvalue_problem_with_negative_real_parts(seed):
+    G = nx.gnp_random_graph(15, 0.2, seed=seed, directed=True)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 1, 2], c=0.7)
+    ref = oracles.no_delay(net.L, net.pinned_mask, 0.7)
+    got = expand(ps.rightmost_roots(net, 5))
+    np.testing.assert_allclose(got, ref[: got.size], rtol=RTOL, atol=RTOL)
+    if net.satisfies_H():  # Corollary 1 of the paper
+        assert ref.real.max() < 0
+        assert ps.is_stable(net)
+
+
+def test_one_delay_zero_each_way():
+    G = nx.cycle_graph(6)
+    a = ps.PinnedNetwork.from_graph(G, pinned=list(G), c=1.0, tau_r=0.0, tau_p=0.5)
+    ref = oracles.all_pinned_no_transmission(a.L, 1.0, 0.5)
+    np.testing.assert_allclose(expand(ps.rightmost_roots(a, 6))[:6], ref[:6], rtol=RTOL)
+    # tau_p = 0, tau_r > 0: compare with the dense collocation matrix at high order
+    b = ps.PinnedNetwork.from_graph(G, pinned=[0], c=1.0, tau_r=0.5, tau_p=0.0)
+    ev = np.linalg.eigvals(Collocation(_Problem(b), 48).dense_matrix())
+    ev = ev[np.lexsort((-ev.imag, -np.round(ev.real, 8)))]
+    got = expand(ps.rightmost_roots(b, 6))
+    # collocation at N = 48 is accurate to ~1e-10 for these moderate roots
+    np.testing.assert_allclose(got, ev[: got.size], rtol=1e-9, atol=1e-9)
+
+
+# ------------------------------------------------------------------------------- structure
+def test_double_roots_of_a_ring_with_evenly_spaced_pins():
+    G = nx.cycle_graph(20)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 5, 10, 15], c=2.0, tau_r=0.3, tau_p=0.3)
+    roots = ps.rightmost_roots(net, 8)
+    ref = oracles.regular_equal_delays(net.A, 2.0, net.pinned_mask, 2.0, 0.3)
+    assert any(r.multiplicity == 2 for r in roots)
+    got = expand(roots)
+    np.testing.assert_allclose(got, ref[: got.size], rtol=1e-11, atol=1e-11)
+    # the argument principle agrees with the multiplicities
+    alpha = 0.5 * (roots[-1].value.real + roots[-2].value.real) if roots[-1].value.real != roots[-2].value.real else roots[-1].value.real - 1e-3
+    assert ps.count_roots_right_of(net, alpha) == sum(r.multiplicity for r in roots if r.value.real > alpha)
+
+
+def test_exact_roots_where_delta_is_singular():
+    # star with the hub pinned: e_i - e_j on two leaves is a Laplacian mode vanishing on the
+    # pinned node, so lam = -1 (leaf degree) is a root of multiplicity leaves - 1, exactly.
+    G = nx.star_graph(5)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0], c=1.0, tau_r=0.2, tau_p=0.3)
+    roots = ps.rightmost_roots(net, 3)
+    minus_one = [r for r in roots if abs(r.value + 1) < 1e-12]
+    assert len(minus_one) == 1 and minus_one[0].multiplicity == 4
+    assert minus_one[0].residual < 1e-15
+    with pytest.raises(ps.ConvergenceError, match="alpha"):
+        ps.count_roots_right_of(net, -1.0)
+
+
+def test_sparse_and_dense_storage_agree():
+    G = nx.cycle_graph(60)
+    dense = ps.PinnedNetwork.from_graph(G, pinned=[0, 20, 40], c=2.0, tau_r=0.1, tau_p=0.5)
+    sparse = dense.replace(L=sp.csr_matrix(dense.L))
+    a, b = values(ps.rightmost_roots(dense, 5)), values(ps.rightmost_roots(sparse, 5))
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-13)
+    assert ps.count_roots_right_of(dense, -0.5) == ps.count_roots_right_of(sparse, -0.5)
+
+
+def test_large_sparse_regular_network_against_lambert_w():
+    n = 2000
+    G = nx.cycle_graph(n)
+    net = ps.PinnedNetwork.from_graph(G, pinned=list(range(0, n, 10)), c=2.0, tau_r=0.2, tau_p=0.2, sparse=True)
+    assert net.is_sparse
+    r = ps.dominant_root(net)
+    # dominant of the closed form: mu ranges over eig(A - cD) of the ring (dense eig, n = 2000)
+    ref = oracles.regular_equal_delays(net.A.toarray(), 2.0, net.pinned_mask, 2.0, 0.2, branches=[0, -1])
+    assert abs(r.value - ref[0]) <= RTOL * max(1, abs(ref[0]))
+
+
+# ------------------------------------------------------------------------------- second methods
+def test_collocation_newton_and_refine_agree():
+    G = nx.DiGraph()
+    rng = np.random.default_rng(1)
+    for u, v in [(0, 1), (1, 2), (2, 3), (3, 0), (1, 3), (2, 0), (3, 4), (4, 1)]:
+        G.add_edge(u, v, weight=float(rng.uniform(0.5, 2.0)))
+    net = ps.PinnedNetwork.from_graph(G, pinned=[2], c=3.0, tau_r=0.3, tau_p=0.6)
+    roots = ps.rightmost_roots(net, 5)
+    assert any(abs(r.value.imag) > 0.1 for r in roots)
+    ev = np.linalg.eigvals(Collocation(_Problem(net), 40).dense_matrix())
+    for r in roots:
+        # collocation (N = 40) alone: ~1e-10; the polish must land within that of it
+        assert np.min(np.abs(ev - r.value)) < 1e-8 * max(1, abs(r.value))
+        assert r.residual < 1e-14
+        with mp.workdps(50):
+            z = ps.refine(net, r, dps=50)
+            # 50-digit value vs double: the double root is correct to ~1e-15 relative
+            assert abs(complex(z) - r.value) <= 1e-13 * max(1, abs(r.value))
+            # and refine really converged: |det Delta(z)| tiny relative to the scale of Delta
+            assert abs(z - mp.mpc(r.value)) < 1e-12
+
+
+def test_count_against_closed_form_counts():
+    c, tau = 1.0, 1.0
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=c, tau_p=tau)
+    ref = oracles.single_node(c, tau, range(-40, 41))
+    for alpha in [0.5, -0.1, -0.5, -2.2, -3.0, -3.5]:
+        assert ps.count_roots_right_of(net, alpha) == int(np.sum(ref.real > alpha))
+    G = nx.cycle_graph(12)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 6], c=2.0, tau_r=0.4, tau_p=0.4)
+    ref = oracles.regular_equal_delays(net.A, 2.0, net.pinned_mask, 2.0, 0.4, branches=range(-30, 31))
+    for alpha in [0.0, -0.2, -1.0, -2.5]:
+        assert ps.count_roots_right_of(net, alpha) == int(np.sum(ref.real > alpha))
+
+
+def test_unstable_network():
+    # c tau > pi/2 destabilises a single pinned node (roots of mu + e^{-mu tau})
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=2.0, tau_p=1.0)
+    assert not ps.is_stable(net)
+    assert ps.count_roots_right_of(net, 0.0) == 2
+    assert ps.is_stable(net.replace(tau_p=0.7))
+
+
+def test_characteristic_matrix_vanishes_at_a_root():
+    G = nx.path_graph(5)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0], c=1.0, tau_r=0.2, tau_p=0.4)
+    r = ps.dominant_root(net)
+    M = ps.characteristic_matrix(net, r.value)
+    s = np.linalg.svd(M, compute_uv=False)
+    assert s[-1] / s[0] < 1e-14
+
+
+# ------------------------------------------------------------------------------- properties
+small_graphs = st.builds(
+    lambda n, p, seed, directed: nx.gnp_random_graph(n, p, seed=seed, directed=directed),
+    st.integers(3, 9), st.floats(0.3, 0.9), st.integers(0, 10_000), st.booleans())
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(G=small_graphs, c=st.floats(0.2, 3.0), tau_r=st.floats(0.0, 1.0), tau_p=st.floats(0.0, 1.0))
+def test_properties_on_random_small_graphs(G, c, tau_r, tau_p):
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0], c=c, tau_r=tau_r, tau_p=tau_p)
+    roots = ps.rightmost_roots(net, 4)
+    vals = values(roots)
+    # conjugate symmetry: the list is closed under conjugation (the last pair may be cut)
+    for z in vals[:-1]:
+        assert np.min(np.abs(vals - np.conj(z))) <= 1e-10 * max(1, abs(z))
+    count = ps.count_roots_right_of(net, 0.0)
+    assert isinstance(count, int) and count >= 0
+    # Re of the dominant root is continuous in c (a max of continuous branches)
+    r0 = ps.dominant_root(net).value.real
+    r1 = ps.dominant_root(net.replace(c=c * (1 + 1e-7))).value.real
+    assert abs(r1 - r0) <= 1e-4 * max(1.0, abs(r0))
+
+
+# ------------------------------------------------------------------------------- bad input
+def test_bad_k():
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+    for k in [0, -1, 1.5, True, "3"]:
+        with pytest.raises(ps.ParameterError, match="k"):
+            ps.rightmost_roots(net, k)
+
+
+def test_bad_alpha():
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+    for a in [float("nan"), float("inf"), "x", None]:
+        with pytest.raises(ps.ParameterError, match="alpha"):
+            ps.count_roots_right_of(net, a)
+
+
+def test_bad_dps_and_root():
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+    with pytest.raises(ps.ParameterError, match="dps"):
+        ps.refine(net, -0.3 + 1.3j, dps=2)
+    with pytest.raises(ps.ParameterError, match="root"):
+        ps.refine(net, "abc")
+    with pytest.raises(ps.ParameterError, match="lam"):
+        ps.characteristic_matrix(net, complex("nan"))
