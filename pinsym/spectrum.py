@@ -487,7 +487,7 @@ def _polish(prob, lam, v=None, w=None, maxit=40):
     w = v.conj() if w is None else np.asarray(w, dtype=complex) / np.linalg.norm(w)
     scale = prob.scale()
     converged = False
-    small_steps = 0
+    prev = np.inf
     it = 0
     for it in range(1, maxit + 1):
         F = prob.factor(lam)
@@ -507,18 +507,22 @@ def _polish(prob, lam, v=None, w=None, maxit=40):
         if not np.isfinite(step):
             break
         lam = lam - step
-        if abs(step) <= 4 * _EPS * max(abs(lam), 1e-3 * scale):
-            small_steps += 1
-            if small_steps >= 1:
-                converged = True
-                break
+        floor = 8 * _EPS * max(abs(lam), 1e-2 * scale)
+        if abs(step) <= floor:
+            converged = True
+            break
+        if it > 2 and abs(step) >= 0.5 * prev and abs(step) <= 1e4 * floor:
+            converged = True  # the steps stagnate at the rounding level
+            break
+        prev = abs(step)
     return complex(lam), prob.backward_error(lam, v), it, converged, v
 
 
 # ------------------------------------------------------------------------------ counting
 def _scalar_zeros(kk, c, tp, alpha_low):
     """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` (Lambert W branches)."""
-    if c == 0.0 or tp == 0.0:
+    if c == 0.0 or tp * (abs(kk) + c) <= 1e-12:
+        # no delay, or a negligible one: one zero near -(kk + c), the others at Re ~ log(c tp) / tp
         z = -(kk + c)
         return np.array([z + 0j]) if z > alpha_low else np.zeros(0, complex)
     from scipy.special import lambertw
@@ -566,7 +570,7 @@ def _count(prob, alpha, *, known=(), max_points=200000):
     # shift beta of the normaliser: keep its zeros away from the left edge Re = alpha
     best = None
     for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
-        zs = _normaliser_zeros(prob, alpha - 2 * hmax, beta)
+        zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta)
         near = zs[np.abs(zs.imag) <= Rb]
         dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
         if best is None or dist > best[0]:

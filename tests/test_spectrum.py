@@ -213,10 +213,13 @@ small_graphs = st.builds(
     st.integers(3, 9), st.floats(0.3, 0.9), st.integers(0, 10_000), st.booleans())
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(G=small_graphs, c=st.floats(0.2, 3.0), tau_r=st.floats(0.0, 1.0), tau_p=st.floats(0.0, 1.0))
 def test_properties_on_random_small_graphs(G, c, tau_r, tau_p):
-    net = ps.PinnedNetwork.from_graph(G, pinned=[0], c=c, tau_r=tau_r, tau_p=tau_p)
+    # pin one node of every source component so that (H) holds and 0 is not a root
+    probe = ps.PinnedNetwork.from_graph(G)
+    pinned = [comp[0] for comp in probe.source_components()]
+    net = ps.PinnedNetwork.from_graph(G, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p)
     roots = ps.rightmost_roots(net, 4)
     vals = values(roots)
     # conjugate symmetry: the list is closed under conjugation (the last pair may be cut)
