@@ -1,0 +1,47 @@
+"""The paper's parameters and printed numbers: one source of truth for notebooks and tests.
+
+Equation and figure labels are those of ``paper/local-pinning-delays.tex``.  Values
+marked *instance* depend on the paper's random network, which the paper does not give;
+they are kept to compare orders of magnitude, never as exact references.
+
+>>> round(FIG_SINGLE_REGION["tau_p_stable"] / 0.9, 4), round(FIG_SINGLE_REGION["tau_p_unstable"] / 1.1, 4)
+(0.8582, 0.8583)
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "FIG_LARGE_C",
+           "LARGE_C_DELAY_LIMIT", "PRINTED"]
+
+#: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
+#: The paper does not give its instance; pinsym draws connected instances with
+#: :func:`pinsym.graphs.connected_gnp`.  Fig. 4's caption quotes a mean degree of 3.4.
+ER_NETWORK = {"n": 100, "p": 0.03, "mean_degree": 3.4}
+
+#: Figure Fig1 (in the ``\\ignore{}`` block of Prop. 1): H(c, l) against c for l = 5, and
+#: against the degree l for c = 1.
+FIG_GERSHGORIN = {"l_fixed": 5.0, "c_fixed": 1.0}
+
+#: Figure single_region: first node pinned, tau_r = 0; points (c, tau_p) = (4.48, 0.7724)
+#: (stable, blue star) and (4.48, 0.9441) (unstable, red star), "+-10 % of tau_p^M".
+FIG_SINGLE_REGION = {"pinned": 0, "tau_r": 0.0, "c": 4.48, "tau_p_stable": 0.7724,
+                     "tau_p_unstable": 0.9441, "relative_offset": 0.10}
+
+#: Figure Fig4_small_c: tau_p = 0.1 and the fixed values of its caption.
+FIG_SMALL_C = {"tau_p": 0.1, "c": 0.1, "f": 0.3, "tau_r": 0.1, "mean_degree": 3.4}
+
+#: Figure Fig5: n = 100, m = 30 pinned, tau_r = 0.1; the text takes tau_p = 1/c, the caption
+#: says tau_r = tau_p = 0.1.
+FIG_LARGE_C = {"n": 100, "m": 30, "f": 0.3, "tau_r": 0.1, "tau_p_text": "1/c", "tau_p_caption": 0.1,
+               "mean_degree": 3.4}
+
+#: Prop. 5 requires tau_p c < pi/2: the roots of mu + exp(-mu tau) have Re < 0 iff tau < pi/2.
+LARGE_C_DELAY_LIMIT = math.pi / 2
+
+#: Numbers printed in the text, with the quantity they are (instance-dependent where marked).
+PRINTED = {
+    "tau_p_M_at_c_4.48 (instance)": FIG_SINGLE_REGION["tau_p_stable"] / (1 - FIG_SINGLE_REGION["relative_offset"]),
+    "tau_p c limit (Prop. 5)": LARGE_C_DELAY_LIMIT,
+}
