@@ -56,6 +56,7 @@ __all__ = [
     "is_stable",
     "refine",
     "root_bound",
+    "VERIFY_MAX_N",
 ]
 
 _EPS = np.finfo(float).eps
@@ -125,7 +126,13 @@ def root_bound(net, alpha=0.0):
     return _Problem(net).bound(alpha)
 
 
-def rightmost_roots(net, k=6, *, verify=True):
+#: ``verify=None`` certifies networks of at most this many nodes: the certificate samples
+#: the contour at O(n) points (the phase of ``det Delta`` moves with every nearby root), each
+#: a factorisation, so it costs O(n) times the search above a few thousand nodes.
+VERIFY_MAX_N = 2000
+
+
+def rightmost_roots(net, k=6, *, verify=None):
     """The ``k`` rightmost characteristic roots, certified.
 
     Parameters
@@ -134,10 +141,11 @@ def rightmost_roots(net, k=6, *, verify=True):
     k : int
         Number of distinct roots wanted (a conjugate pair counts two; if the ``k``-th
         root has a conjugate partner, the partner is returned too).
-    verify : bool
+    verify : bool or None
         Certify with the argument principle that no root to the right of the last
-        one returned was missed (default).  Without it the result rests on the
-        collocation search alone.
+        one returned was missed.  ``None`` (default) certifies when
+        ``net.n <= VERIFY_MAX_N``; without it the result rests on the collocation
+        search (shift-invert Arnoldi discs around the shifts) alone.
 
     Returns
     -------
@@ -151,14 +159,17 @@ def rightmost_roots(net, k=6, *, verify=True):
     """
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ParameterError(f"k: expected an integer >= 1, got {k!r}")
-    return _Search(_Problem(net)).rightmost(int(k), verify=verify)
+    if verify is None:
+        verify = net.n <= VERIFY_MAX_N
+    return _Search(_Problem(net)).rightmost(int(k), verify=bool(verify))
 
 
-def dominant_root(net, *, verify=True):
+def dominant_root(net, *, verify=None):
     """The rightmost characteristic root (of a conjugate pair, the member with ``Im >= 0``).
 
-    With ``verify=True`` (default) the argument principle certifies that no root lies
-    to its right.
+    With ``verify=True`` the argument principle certifies that no root lies to its
+    right; ``None`` (default) does so for ``net.n <= VERIFY_MAX_N`` (see
+    :func:`rightmost_roots`).
 
     >>> import numpy as np
     >>> from pinsym.model import PinnedNetwork
@@ -190,9 +201,11 @@ def count_roots_right_of(net, alpha=0.0):
 
 
 def is_stable(net):
-    """Whether every characteristic root has ``Re lam < 0`` (certified).
+    """Whether every characteristic root has ``Re lam < 0``.
 
-    A root on the imaginary axis (to within ``1e-12`` relative) counts as not stable.
+    Certified by the argument principle for ``net.n <= VERIFY_MAX_N`` (pass
+    ``verify=True`` to :func:`dominant_root` to certify larger networks).  A root on the
+    imaginary axis (to within ``1e-12`` relative) counts as not stable.
     """
     r = dominant_root(net)
     return bool(r.value.real < -1e-12 * max(1.0, abs(r.value)))
@@ -322,7 +335,10 @@ class _DenseLU:
 class _SparseLU:
     def __init__(self, M):
         try:
-            self.f = spla.splu(M, permc_spec="COLAMD")
+            # a symmetric fill-reducing ordering (the pattern of A + I is that of a graph)
+            # with diagonal pivots preferred: Delta is diagonally dominant off its roots
+            self.f = spla.splu(M, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                               options={"SymmetricMode": True})
             self.singular = False
         except RuntimeError:  # exactly singular
             self.f = None
@@ -518,6 +534,56 @@ def _polish(prob, lam, v=None, w=None, maxit=40):
     return complex(lam), prob.backward_error(lam, v), it, converged, v
 
 
+#: from this size on, roots are polished by residual inverse iteration with the one
+#: factorisation of the Arnoldi shift instead of a new factorisation per Newton step
+_RII_MIN_N = 3000
+
+
+def _polish_rii(prob, lam, v, F, maxit=60):
+    """Residual inverse iteration (Neumaier, SIAM J. Numer. Anal. 22 (1985) 914-923).
+
+    ``F`` factorises a fixed matrix near ``Delta(lam)`` (the shift's); each step solves the
+    scalar two-sided Rayleigh equation ``w^H Delta(mu) v = 0`` by Newton and corrects
+    ``v <- v - F^{-1} Delta(mu) v`` (and ``w`` likewise with ``F^{-H}``).  Linear
+    convergence, at a rate proportional to the distance of the shift to the root.
+    Returns ``(lam, residual, iterations, converged, v)`` like :func:`_polish`."""
+    v = np.asarray(v, dtype=complex)
+    v = v / np.linalg.norm(v)
+    w = v.conj()
+    scale = prob.scale()
+    converged = False
+    it = 0
+    for it in range(1, maxit + 1):
+        mu = lam
+        for _ in range(4):  # scalar Newton on w^H Delta(mu) v = 0
+            g = np.vdot(w, prob.matrix(mu) @ v)
+            dg = np.vdot(w, prob.dmv(mu, v))
+            if dg == 0 or not np.isfinite(g / dg):
+                break
+            step = g / dg
+            mu = mu - step
+            if abs(step) <= 8 * _EPS * max(abs(mu), 1e-2 * scale):
+                break
+        moved = abs(mu - lam)
+        lam = complex(mu)
+        M = prob.matrix(lam)
+        r = M @ v
+        rl = M.conj().T @ w
+        v = v - F.solve(r)
+        w = w - F.solve_H(rl)
+        nv, nw = np.linalg.norm(v), np.linalg.norm(w)
+        if not (np.isfinite(nv) and np.isfinite(nw)) or nv == 0 or nw == 0:
+            break
+        v, w = v / nv, w / nw
+        if prob.backward_error(lam, v) <= 4 * _EPS and moved <= 8 * _EPS * max(abs(lam), 1e-2 * scale):
+            converged = True
+            break
+        if it > 3 and moved <= 64 * _EPS * max(abs(lam), 1e-2 * scale) and prob.backward_error(lam, v) <= 1e-13:
+            converged = True  # rounding floor
+            break
+    return complex(lam), prob.backward_error(lam, v), it, converged, v
+
+
 # ------------------------------------------------------------------------------ counting
 def _scalar_zeros(kk, c, tp, alpha_low):
     """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` (Lambert W branches)."""
@@ -693,8 +759,8 @@ class _Search:
             roots = self._no_delay_roots()
             if roots is not None:
                 return _take(roots, k)
-        N = self.N0
-        kk = min(max(2 * k + 6, 12), 60)
+        N = self.N0 if p.n < _RII_MIN_N else 8
+        kk = min(max(2 * k + 6, 12), 60) if p.n < _RII_MIN_N else min(max(2 * k + 4, 6), 60)
         while True:
             coll = Collocation(p, N)
             found = self._explore(coll, k, kk)
@@ -712,7 +778,8 @@ class _Search:
         return out
 
     def _arnoldi(self, coll, sigma, nev):
-        apply, _ = coll.shift_invert(sigma)
+        apply, S = coll.shift_invert(sigma)
+        self._shift_factor = S
         size = coll.size
         if size <= max(3 * nev, 200):
             # small: dense eigen-decomposition of the collocation matrix
@@ -721,7 +788,7 @@ class _Search:
             return ev, V[: self.prob.n, :], np.inf
         nev = min(nev, size - 2)
         op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
-        ncv = min(size, max(2 * nev + 1, 40))
+        ncv = min(size, max(2 * nev + 1, 40 if self.prob.n < _RII_MIN_N else 20))
         rng = np.random.default_rng(2024)
         v0 = rng.standard_normal(size) + 0j
         try:
@@ -761,7 +828,10 @@ class _Search:
         for g in groups:
             if kth_real is not None and len(reals_below) >= 2:
                 break
-            lam, res, its, conv, v = _polish(p, g["est"], g["v"])
+            if p.n >= _RII_MIN_N and getattr(self, "_shift_factor", None) is not None:
+                lam, res, its, conv, v = _polish_rii(p, g["est"], g["v"], self._shift_factor)
+            else:
+                lam, res, its, conv, v = _polish(p, g["est"], g["v"])
             if not conv or abs(lam - g["est"]) > 1e-3 * self.scale * max(1.0, abs(lam) / self.scale):
                 continue  # no convergence, or Newton strayed to another root than the estimate's
             polished.append((lam, res, its, dict(g["runs"]), g["est"]))
