@@ -621,11 +621,97 @@ def _normaliser_zeros(prob, alpha_low, beta):
     return np.array(zs, dtype=complex)
 
 
-def _count(prob, alpha, *, known=(), max_points=200000):
+class _DiagonalNormaliser:
+    """``prod_i delta_i(lam)``, ``delta_i = lam + L_ii + beta + c d_i e^{-lam tau_p}``: the decoupled
+    nodes, zeros known through the Lambert W function.  Works at any size."""
+
+    def __init__(self, prob, alpha, hmax, Rb):
+        scale = prob.scale()
+        best = None
+        for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
+            zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta)
+            near = zs[np.abs(zs.imag) <= Rb]
+            dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
+            if best is None or dist > best[0]:
+                best = (dist, beta, zs)
+            if dist >= 0.02 * scale:
+                break
+        _, self.beta, zs = best
+        self.zero_count = int(np.count_nonzero(zs.real > alpha))
+        zs = zs[np.abs(zs.imag) <= Rb + 2 * hmax]
+        self.zeros, self.mult = (np.unique(zs, return_counts=True) if zs.size else (zs, np.zeros(0)))
+        self.prob = prob
+
+    def __call__(self, lam, probes, F):
+        """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
+        p = self.prob
+        d0 = p.delta0(lam, self.beta)
+        ratio = (1.0 - p.c * p.tau_p * p.d * np.exp(-lam * p.tau_p)) / d0
+        return np.angle(d0).sum(), ratio[:, None] * probes
+
+    def speed(self, lam, hmin):
+        if not self.zeros.size:
+            return 0.0
+        return float(np.sum(self.mult / np.maximum(np.abs(self.zeros - lam), hmin))
+                     + np.sum(self.mult / np.maximum(np.abs(self.zeros.conj() - lam), hmin)))
+
+
+class _DelayFreeNormaliser:
+    """``det(lam I + L + c D + beta I)``: the same network without delays, whose zeros are the
+    eigenvalues of ``-(L + c D) - beta`` (a dense eigenvalue problem, done once).  For
+    moderate delays it cancels the bulk of the roots near the real axis, so the phase of
+    ``det Delta / det N`` varies slowly and the contour needs few points."""
+
+    def __init__(self, prob, alpha, Rb):
+        scale = prob.scale()
+        L = np.diag(prob.k) - prob.A_dense() + np.diag(prob.c * prob.d)
+        sym = np.array_equal(L, L.T)
+        if sym:  # N(lam) = Q (lam + beta + Lambda) Q^T: phase and solves in O(n) and O(n^2)
+            ev, self._Q = np.linalg.eigh(L)
+            ev = ev.astype(complex)
+        else:
+            ev, self._Q = np.linalg.eigvals(L).astype(complex), None
+        best = None
+        for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
+            z = -ev - beta
+            near = z[np.abs(z.imag) <= Rb]
+            dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
+            if best is None or dist > best[0]:
+                best = (dist, beta)
+            if dist >= 0.02 * scale:
+                break
+        self.beta = best[1]
+        self.zero_count = int(np.count_nonzero((-ev - self.beta).real > alpha))
+        self.prob = prob
+        self._ev = ev.real if sym else ev
+        self._M = L + self.beta * np.eye(prob.n)
+        if prob.sparse:
+            self._M = sp.csc_matrix(self._M)
+
+    def __call__(self, lam, probes, F):
+        if self._Q is not None:
+            d = lam + self.beta + self._ev
+            if np.any(d == 0):
+                raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
+                                       "contour", {"lam": lam})
+            return np.angle(d).sum(), self._Q @ ((self._Q.T @ probes) / d[:, None])
+        M = self._M + lam * (sp.identity(self.prob.n, format="csc") if sp.issparse(self._M) else np.eye(self.prob.n))
+        G = _SparseLU(sp.csc_matrix(M)) if sp.issparse(M) else _DenseLU(M)
+        if G.singular:
+            raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
+                                   {"lam": lam})
+        return G.phase_logabs()[0], G.solve(probes)
+
+    def speed(self, lam, hmin):
+        return 0.0
+
+
+def _count(prob, alpha, *, known=(), max_points=200000, normaliser="auto"):
     """Argument-principle count of roots with ``Re lam > alpha`` (see count_roots_right_of).
 
     ``known`` are points (e.g. roots already found) near which the contour is sampled
-    finely, at steps below half the distance to them.
+    finely, at steps below half the distance to them.  ``normaliser`` is ``"diagonal"``,
+    ``"delay-free"`` or ``"auto"`` (delay-free up to VERIFY_MAX_N nodes).
     """
     R = prob.bound(alpha)
     if alpha >= R:
@@ -633,29 +719,21 @@ def _count(prob, alpha, *, known=(), max_points=200000):
     scale = prob.scale()
     Rb = R * (1 + 1e-3) + 1e-9 * scale
     hmax = Rb / 12.0
-    # shift beta of the normaliser: keep its zeros away from the left edge Re = alpha
-    best = None
-    for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
-        zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta)
-        near = zs[np.abs(zs.imag) <= Rb]
-        dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
-        if best is None or dist > best[0]:
-            best = (dist, beta, zs)
-        if dist >= 0.02 * scale:
-            break
-    _, beta, zs = best
-    zcount = int(np.count_nonzero(zs.real > alpha))
-    zs = zs[np.abs(zs.imag) <= Rb + 2 * hmax]
     hmin = 1e-9 * scale
+    if normaliser == "auto":
+        normaliser = "delay-free" if prob.n <= VERIFY_MAX_N else "diagonal"
+    norm = (_DelayFreeNormaliser(prob, alpha, Rb) if normaliser == "delay-free"
+            else _DiagonalNormaliser(prob, alpha, hmax, Rb))
+    zcount = norm.zero_count
 
-    # step control.  Along the contour the phase of f moves at |Im(f'/f)| <= sum_j m_j / |lam - z_j|
-    # over the zeros z_j of det Delta and of the normaliser.  The normaliser's zeros are known;
-    # for those of Delta the Frobenius norm of X = Delta^{-1} Delta' (whose eigenvalues are
-    # ~ 1/(lam - z_j) for the nearby roots) is estimated from four Rademacher probes,
-    # E ||X z||^2 = ||X||_F^2, and the step is kept below (pi/8) / ||X||_F.
+    # Step control.  f = det Delta / N has f'/f = tr Y, Y = Delta^{-1} Delta' - N^{-1} N', and its
+    # phase moves along the contour at |Im tr Y|.  Hutchinson estimates of |tr Y| and ||Y||_F
+    # from four Rademacher probes (E z^H Y z = tr Y, E ||Y z||^2 = ||Y||_F^2); their sum bounds
+    # the phase speed both when a few roots are near (||Y||_F ~ 1/distance) and when many far
+    # ones add up (|tr Y|).  The step is kept below (pi/6) / speed, and a phase increment above
+    # pi/4 between two samples is bisected.
     rng = np.random.default_rng(99)
     probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
-    zu, zm = (np.unique(zs, return_counts=True) if zs.size else (zs, np.zeros(0)))
     extra = np.asarray(known, dtype=complex).ravel()
     extra = np.concatenate([extra, extra.conj()])
 
@@ -667,22 +745,16 @@ def _count(prob, alpha, *, known=(), max_points=200000):
                 f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
         ph, _ = F.phase_logabs()
-        # Y = Delta^{-1} Delta' - diag(delta_i'/delta_i): f'/f = tr Y.  Hutchinson estimates of
-        # tr Y and ||Y||_F from the probes; their sum bounds the phase speed in both regimes
-        # (a few near roots: ||Y||_F; many small far contributions: |tr Y|).
-        d0 = prob.delta0(lam, beta)
-        ratio = (1.0 - prob.c * prob.tau_p * prob.d * np.exp(-lam * prob.tau_p)) / d0
-        Y = F.solve(prob.dmv(lam, probes)) - ratio[:, None] * probes
+        nph, nprobe = norm(lam, probes, F)
+        Y = F.solve(prob.dmv(lam, probes)) - nprobe
         fro = np.sqrt(np.mean(np.sum(np.abs(Y) ** 2, axis=0)))
         tr = abs(np.mean(np.sum(probes.conj() * Y, axis=0)))
         speed = fro + tr if np.isfinite(fro) else np.inf
-        if zu.size:
-            speed += float(np.sum(zm / np.maximum(np.abs(zu - lam), hmin)))
-            speed += float(np.sum(zm / np.maximum(np.abs(zu.conj() - lam), hmin)))
+        speed += norm.speed(lam, hmin)
         if extra.size:
             speed = max(speed, float(np.max(1.0 / np.maximum(np.abs(extra - lam), hmin))))
         h = (np.pi / 6) / speed if speed > 0 else hmax
-        return ph - np.angle(d0).sum(), float(np.clip(h, hmin, hmax))
+        return ph - nph, float(np.clip(h, hmin, hmax))
 
     corners = [complex(Rb, 0.0), complex(Rb, Rb), complex(alpha, Rb), complex(alpha, 0.0)]
     total, npts = 0.0, 0
