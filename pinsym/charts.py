@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import numbers
 import sys
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -237,8 +238,10 @@ def solve_crossing(net, omega, tau, parameter="tau_p", *, v=None, w=None, maxit=
     >>> from pinsym import PinnedNetwork
     >>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0)        # y' = -y(t - tau)
     >>> x = solve_crossing(net, omega=0.8, tau=1.3)
-    >>> round(x.omega, 14), round(x.tau - math.pi / 2, 14), round(x.speed, 6)
-    (1.0, 0.0, 0.283488)
+    >>> round(x.omega, 14), round(x.tau - math.pi / 2, 14)
+    (1.0, 0.0)
+    >>> round(x.speed * (1 + math.pi ** 2 / 4), 12)     # Re dlam/dtau = Re 1 / (1 + j pi/2)
+    1.0
     """
     _check_parameter(parameter)
     omega = _real("omega", omega)
@@ -519,7 +522,9 @@ class _System:
             except RuntimeError:
                 return None
             return f.solve, lambda b: f.solve(b, trans="H")
-        lu, piv = sla.lu_factor(M, check_finite=False)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")      # an exactly singular Delta is reported below
+            lu, piv = sla.lu_factor(M, check_finite=False)
         if not np.all(np.diagonal(lu) != 0):
             return None
         return (lambda b: sla.lu_solve((lu, piv), b, check_finite=False),
