@@ -666,9 +666,11 @@ class _DelayFreeNormaliser:
         scale = prob.scale()
         L = np.diag(prob.k) - prob.A_dense() + np.diag(prob.c * prob.d)
         sym = np.array_equal(L, L.T)
-        if sym:  # N(lam) = Q (lam + beta + Lambda) Q^T: phase and solves in O(n) and O(n^2)
+        if sym and not prob.sparse:  # N(lam) = Q (lam + beta + Lambda) Q^T: phase and solves in O(n), O(n^2)
             ev, self._Q = np.linalg.eigh(L)
             ev = ev.astype(complex)
+        elif sym:  # sparse storage: factorise N per point (cheap), eigenvalues only for the count
+            ev, self._Q = np.linalg.eigvalsh(L).astype(complex), None
         else:
             ev, self._Q = np.linalg.eigvals(L).astype(complex), None
         best = None
@@ -683,7 +685,7 @@ class _DelayFreeNormaliser:
         self.beta = best[1]
         self.zero_count = int(np.count_nonzero((-ev - self.beta).real > alpha))
         self.prob = prob
-        self._ev = ev.real if sym else ev
+        self._ev = ev
         self._M = L + self.beta * np.eye(prob.n)
         if prob.sparse:
             self._M = sp.csc_matrix(self._M)

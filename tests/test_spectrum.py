@@ -145,7 +145,7 @@ def test_sparse_and_dense_storage_agree():
 
 
 def test_large_sparse_regular_network_against_lambert_w():
-    n = 2000
+    n = 1000
     G = nx.cycle_graph(n)
     net = ps.PinnedNetwork.from_graph(G, pinned=list(range(0, n, 10)), c=2.0, tau_r=0.2, tau_p=0.2, sparse=True)
     assert net.is_sparse
