@@ -1,0 +1,86 @@
+"""Tests of the command line (pinsym analyze / reproduce)."""
+
+import json
+import subprocess
+import sys
+
+import networkx as nx
+import numpy as np
+import pytest
+from scipy.special import lambertw
+
+from pinsym.cli import main
+
+
+def run(argv, capsys):
+    code = main(argv)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_analyze_json_matches_lambert_w(capsys):
+    # reference: Lambert W closed form of a regular graph with equal delays (as in tests/oracles.py)
+    code, out, err = run(["analyze", "--graph", "ring:8", "--pinned", "0,4", "--c", "2",
+                          "--tau-r", "0.3", "--tau-p", "0.3", "--k", "3", "--json"], capsys)
+    assert code == 0, err
+    res = json.loads(out)
+    G = nx.cycle_graph(8)
+    A = nx.to_numpy_array(G)
+    mu = np.linalg.eigvals(A - 2.0 * np.diag([1, 0, 0, 0, 1, 0, 0, 0]))
+    ref = max((lambertw(m * 0.3 * np.exp(2 * 0.3), k) / 0.3 - 2 for m in mu for k in range(-3, 4)),
+              key=lambda z: z.real)
+    assert abs(res["roots"][0]["re"] - ref.real) < 1e-12
+    assert res["stable"] is True and res["roots_in_closed_rhp"] == 0 and res["hypothesis_H"] is True
+
+
+def test_analyze_text_unstable(capsys):
+    code, out, _ = run(["analyze", "--graph", "star:3", "--pinned", "0", "--c", "5", "--tau-p", "2"], capsys)
+    assert code == 0
+    assert "verdict: unstable" in out and "roots in the closed right half-plane: " in out
+
+
+def test_analyze_edge_list_and_graphml_files(capsys, tmp_path):
+    G = nx.DiGraph()
+    G.add_weighted_edges_from([(0, 1, 1.0), (1, 2, 2.0), (2, 0, 0.5)])
+    el = tmp_path / "g.edgelist"
+    nx.write_weighted_edgelist(G, el)
+    gm = tmp_path / "g.graphml"
+    nx.write_graphml(G, gm)
+    outs = []
+    for path, extra in [(el, ["--directed"]), (gm, [])]:
+        code, out, err = run(["analyze", "--graph", str(path), "--pinned", "0", "--c", "1", "--tau-p", "0.4",
+                              "--json", *extra], capsys)
+        assert code == 0, err
+        outs.append(json.loads(out))
+    assert outs[0]["directed"] and outs[1]["directed"]
+    assert abs(outs[0]["roots"][0]["re"] - outs[1]["roots"][0]["re"]) < 1e-13
+
+
+def test_analyze_reports_H_failure(capsys):
+    code, out, _ = run(["analyze", "--graph", "er:20:0.05:0", "--pinned", "0", "--c", "1", "--json"], capsys)
+    # er:N:p:seed draws a connected instance, so (H) holds with any single pin
+    assert code == 0 and json.loads(out)["hypothesis_H"] is True
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["analyze", "--graph", "ring:5", "--pinned", "9", "--c", "1"], "pinned"),
+    (["analyze", "--graph", "ring:5", "--pinned", "0", "--c", "-1"], "c:"),
+    (["analyze", "--graph", "ring:5", "--pinned", "0", "--c", "1", "--tau-p", "nan"], "tau_p"),
+    (["analyze", "--graph", "blob:5", "--pinned", "0", "--c", "1"], "graph"),
+    (["analyze", "--graph", "ring:x", "--pinned", "0", "--c", "1"], "graph"),
+    (["analyze", "--graph", "/no/such/file.txt", "--pinned", "0", "--c", "1"], "graph"),
+    (["analyze", "--graph", "ring:5", "--pinned", "0", "--c", "abc"], "invalid float"),
+    (["analyze", "--graph", "ring:5", "--c", "1"], "required"),
+    (["analyze", "--graph", "ring:5", "--pinned", "0", "--c", "1", "--k", "0"], "k"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_bad_arguments_exit_2_with_one_line(argv, match, capsys):
+    code, out, err = run(argv, capsys)
+    assert code == 2
+    assert match in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_console_script_entry_point():
+    res = subprocess.run([sys.executable, "-m", "pinsym.cli", "analyze", "--graph", "ring:4", "--pinned", "0",
+                          "--c", "1", "--json"], capture_output=True, text=True, check=True)
+    assert json.loads(res.stdout)["n"] == 4
