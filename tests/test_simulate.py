@@ -438,3 +438,35 @@ def test_memory_does_not_grow_with_t_end():
         tracemalloc.stop()
     # ten times the steps, same window: the peak may differ only by allocator noise (allow 20 %)
     assert peaks[1] < 1.2 * peaks[0]
+
+
+# ---------------------------------------------------------------------------- against the engine
+# The spectrum engine (collocation + Newton + argument-principle certificate) is a method
+# independent of the time integration; eq. (LE) must reproduce Re of its dominant root.
+# Tolerance 2 %: the LE's statistical and transient error at its default tolerances is ~0.1-0.5 %.
+def _engine_cases():
+    import pinsym as ps
+    import networkx as nx
+
+    G, _ = ps.connected_gnp(100, 0.03, seed=0)
+    er = ps.PinnedNetwork.from_graph(G, pinned=ps.pin_random(100, 0.3, seed=0), c=0.1, tau_r=0.1, tau_p=0.1)
+    D = nx.DiGraph()
+    rng = np.random.default_rng(3)
+    for u, v in [(0, 1), (1, 2), (2, 3), (3, 4), (4, 0), (1, 3), (3, 0), (2, 4)]:
+        D.add_edge(u, v, weight=float(rng.uniform(0.5, 2.0)))
+    directed = ps.PinnedNetwork.from_graph(D, pinned=[1], c=1.0, tau_r=0.2, tau_p=0.4)
+    unstable = ps.PinnedNetwork.from_graph(nx.cycle_graph(6), pinned=[0], c=3.0, tau_r=0.0, tau_p=2.0)
+    return {"paper-er": er, "directed": directed, "unstable": unstable}
+
+
+@pytest.mark.parametrize("case", ["paper-er", "directed", "unstable"])
+def test_lyapunov_exponent_equals_the_engines_dominant_root(case):
+    import pinsym as ps
+
+    net = _engine_cases()[case]
+    exact = ps.dominant_root(net).value.real
+    est = ps.lyapunov_exponent(net)
+    assert est.converged
+    if case == "unstable":
+        assert exact > 0 and est.value > 0
+    assert abs(est.value - exact) <= 0.02 * abs(exact), (est.value, exact)
