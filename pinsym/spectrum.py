@@ -585,8 +585,9 @@ def _polish_rii(prob, lam, v, F, maxit=60):
 
 
 # ------------------------------------------------------------------------------ counting
-def _scalar_zeros(kk, c, tp, alpha_low):
-    """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` (Lambert W branches)."""
+def _scalar_zeros(kk, c, tp, alpha_low, im_max=np.inf):
+    """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` and ``|Im lam| <= im_max``
+    (Lambert W branches; branch ``j`` has ``|Im W_j| >= (2|j| - 2) pi``)."""
     if c == 0.0 or tp * (abs(kk) + c) <= 1e-12:
         # no delay, or a negligible one: one zero near -(kk + c), the others at Re ~ log(c tp) / tp
         z = -(kk + c)
@@ -605,17 +606,21 @@ def _scalar_zeros(kk, c, tp, alpha_low):
         # |W_j| >= (2|j| - 2) pi for |j| >= 2, hence Re W_j <= log|arg| - log((2|j| - 2) pi)
         if j >= 2 and -kk + (np.log(abs(arg)) - np.log((2 * j - 2) * np.pi)) / tp < alpha_low:
             break
+        if j >= 2 and (2 * j - 2) * np.pi / tp > im_max:
+            break
+    out = [z for z in out if abs(z.imag) <= im_max]
     return np.array(out, dtype=complex)
 
 
-def _normaliser_zeros(prob, alpha_low, beta):
-    """Zeros (repeated by multiplicity) of ``prod_i delta_i`` with ``Re > alpha_low``."""
+def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
+    """Zeros (repeated by multiplicity) of ``prod_i delta_i`` with ``Re > alpha_low`` and
+    ``|Im| <= im_max``."""
     c = prob.c
     pinned = prob.d == 1.0 if c > 0 else np.zeros(prob.n, dtype=bool)
     zs = []
     ks, mult = np.unique(prob.k[pinned], return_counts=True)
     for kk, m in zip(ks, mult):
-        zs.extend(np.repeat(_scalar_zeros(kk + beta, c, prob.tau_p, alpha_low), m))
+        zs.extend(np.repeat(_scalar_zeros(kk + beta, c, prob.tau_p, alpha_low, im_max), m))
     unp = -(prob.k[~pinned] + beta)
     zs.extend(unp[unp > alpha_low].astype(complex))
     return np.array(zs, dtype=complex)
@@ -629,7 +634,7 @@ class _DiagonalNormaliser:
         scale = prob.scale()
         best = None
         for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
-            zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta)
+            zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta, Rb + 2 * hmax)
             near = zs[np.abs(zs.imag) <= Rb]
             dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
             if best is None or dist > best[0]:

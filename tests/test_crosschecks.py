@@ -30,7 +30,7 @@ RTOL_TAU = 1e-9        # the issue's target for tau_p^M versus the engine's cros
 
 # ------------------------------------------------------------------------------------ helpers
 def _delta_and_derivatives(net, lam):
-    """``Delta(lam)``, ``dDelta/dlam`` and ``dDelta/dtau_p`` written out from K, A, D (eq. chpintransdelay)."""
+    """``Delta(lam)`` and its derivatives in ``lam`` and ``tau_p``, from K, A, D."""
     K = np.diag(np.asarray(net.degrees, dtype=float))
     A = np.asarray(net.A.toarray() if net.is_sparse else net.A, dtype=float)
     D = np.diag(np.asarray(net.pinned_mask, dtype=float))
@@ -43,7 +43,10 @@ def _delta_and_derivatives(net, lam):
 
 
 def _dlam_dtau_p(net, lam):
-    """Implicit derivative ``d lambda / d tau_p = -(w^H Delta_tau v) / (w^H Delta_lam v)`` (simple root)."""
+    """Implicit derivative ``d lambda / d tau_p = -(w^H Delta_tau v) / (w^H Delta_lam v)``.
+
+    ``v``, ``w``: right and left null vectors of ``Delta(lam)`` (SVD); ``lam`` a simple root.
+    """
     Delta, d_lam, d_tau = _delta_and_derivatives(net, lam)
     U, s, Vh = np.linalg.svd(Delta)
     v, w = Vh[-1].conj(), U[:, -1]
@@ -59,14 +62,16 @@ def _unstable(net, tau_p):
 def first_crossing(net, seed, calls):
     """First ``tau_p`` at which the engine's rightmost root reaches ``Re = 0``.
 
-    March ``tau_k = seed (0.25 * 1.2**k)`` until the certified count of roots in ``Re > 0``
-    becomes positive (every earlier march point is certified stable), bisect the bracket on that
-    count to 2 %, then Newton on ``Re lambda(tau_p) = 0`` with ``lambda`` = ``dominant_root`` and
-    the derivative from the null vectors.  ``seed`` only sets the scale of the march.  (The count
-    is used for the march and the bisection because it is ~5x cheaper than ``dominant_root`` and
-    ``count > 0`` iff ``Re(dominant) > 0``.)  Returns ``(tau, omega)``.
+    March ``tau_k = t0 1.2**k`` from ``t0 = min(tau_p^*, seed / 4)`` until the certified count of
+    roots in ``Re > 0`` becomes positive (every earlier march point is certified stable; below
+    ``tau_p^*`` Proposition 1 applies, itself checked against the engine below), bisect the
+    bracket on that count to 2 %, then Newton on ``Re lambda(tau_p) = 0`` with ``lambda`` =
+    ``dominant_root`` and the derivative from the null vectors.  ``seed`` only sets the scale of
+    the march.  (The count is used for the march and the bisection because it is ~5x cheaper
+    than ``dominant_root`` and ``count > 0`` iff ``Re(dominant) > 0``.)  A crossing followed by
+    a return within one 20 % march step would go unseen.  Returns ``(tau, omega)``.
     """
-    lo, t = 0.0, 0.25 * seed
+    lo, t = 0.0, min(ps.tau_p_star(net), 0.25 * seed)
     for _ in range(40):
         calls["count"] += 1
         if _unstable(net, t):
@@ -89,11 +94,12 @@ def first_crossing(net, seed, calls):
         r = ps.dominant_root(net.replace(tau_p=t))
         lam = r.value
         assert lam.imag > 0, "the crossing root should be a complex pair (single pin, omega > 0)"
-        step = lam.real / _dlam_dtau_p(net.replace(tau_p=t), lam).real
+        dlam = _dlam_dtau_p(net.replace(tau_p=t), lam)
+        step = lam.real / dlam.real
         t -= step
         assert lo <= t <= hi, "Newton left the bracket"
         if abs(step) <= 1e-7 * t:     # quadratic convergence: the new iterate is within ~step**2
-            return t, lam.imag
+            return t, lam.imag - step * dlam.imag     # omega at the new iterate, to O(step**2)
     raise AssertionError("Newton on Re lambda(tau_p) = 0 did not converge")
 
 
@@ -107,6 +113,15 @@ def er100():
 # ============================================================ tau_p^M versus the engine's crossing
 TREE = nx.random_labeled_tree(30, seed=1)
 PATH = nx.path_graph(8)
+RING8 = nx.cycle_graph(8)
+# A weighted, strongly connected digraph with real, well-conditioned spectrum whose modal weights
+# for node 3 have mixed signs: (eqnx2) has three positive roots z, and the non-monotone branch of
+# single_pin_delay_bound (all roots of the secular equation, min over tau(z)) is exercised.
+DIGRAPH_3Z = nx.DiGraph()
+DIGRAPH_3Z.add_weighted_edges_from([
+    (0, 1, 5.0), (0, 2, 0.2), (0, 3, 5.0), (0, 4, 5.0), (1, 0, 1.0), (1, 2, 0.2), (1, 3, 1.0),
+    (1, 4, 1.0), (2, 0, 0.2), (2, 1, 5.0), (2, 4, 0.2), (3, 1, 0.2), (3, 2, 1.0), (4, 0, 0.2),
+    (4, 3, 1.0)])
 
 
 @pytest.mark.parametrize("graph, pinned, c", [
@@ -115,20 +130,34 @@ PATH = nx.path_graph(8)
     (TREE, 3, 3.0),           # degree 3
     (TREE, 24, 3.0),          # the hub (degree 5)
     (TREE, 1, 3.0),           # a leaf
-], ids=["path-end", "path-middle", "tree-deg3", "tree-hub", "tree-leaf"])
+    (DIGRAPH_3Z, 3, 8.0),     # directed, three crossing frequencies
+    (RING8, 0, 5.0),          # repeated eigenvalues; the sine modes vanish on the pinned node
+    (nx.complete_graph(5), 0, 1.0),    # theta = 5 four-fold
+    (nx.star_graph(4), 1, 1.0),        # a leaf of a star
+], ids=["path-end", "path-middle", "tree-deg3", "tree-hub", "tree-leaf", "digraph-3z",
+        "ring", "K5", "star-leaf"])
 def test_single_pin_bound_is_the_first_crossing(graph, pinned, c):
     # ref: the engine's first crossing (bisection on certified counts + Newton to ~1e-14);
     # tolerance 1e-9 relative (the issue's target).  Both sides are double-precision limited:
-    # tau_p^M through LAPACK eigenvectors (~1e-13), the crossing through Re lambda (~1e-15 / slope).
+    # tau_p^M through LAPACK eigenvectors (observed 1e-16..5e-16 relative, 3.6e-13 for the
+    # digraph; with eig_dps=40 the digraph's difference drops to 8e-16, so that is the eigen-data
+    # of single_pin_delay_bound), the crossing through Re lambda (~1e-15 / slope).
+    # (The tree uses c = 3: with c = 1.5, tau_p^M = 11.08 and dominant_root hangs in
+    # spectrum._scalar_zeros -- see the report of issue 3.)
     net = ps.PinnedNetwork.from_graph(graph, pinned=[pinned], c=c)
     b = ps.single_pin_delay_bound(net)
+    if graph is DIGRAPH_3Z:
+        assert len(b.Z) == 3 and not b.unique_root_proved
     calls = {"count": 0, "dominant": 0}
     tau, omega = first_crossing(net, float(b.tau_p), calls)
     print(f"tau_p^M = {float(b.tau_p):.15g}, crossing = {tau:.15g}, "
           f"rel diff = {abs(tau - float(b.tau_p)) / tau:.2e}, calls = {calls}")
     assert abs(tau - float(b.tau_p)) <= RTOL_TAU * tau
-    assert abs(omega - float(b.omega)) <= 1e-8 * omega       # the crossing frequency, same origin
+    assert abs(omega - float(b.omega)) <= RTOL_TAU * omega   # the crossing frequency
     assert ps.tau_p_star(net) < tau      # Prop. 1's sufficient bound lies below the exact crossing
+    # the refined crossing is on the axis: |Re lambda| <= 1e-13 means |tau error| <= 1e-13 / slope
+    # (slopes here 0.05..1), i.e. the Newton result itself is good to ~1e-12.
+    assert abs(ps.dominant_root(net.replace(tau_p=tau)).value.real) <= 1e-13
 
 
 def test_single_pin_bound_is_the_first_crossing_paper_er_network(er100):
@@ -144,16 +173,26 @@ def test_single_pin_bound_is_the_first_crossing_paper_er_network(er100):
         print(f"node {q} (degree {er100.degree(q)}): tau_p^M = {float(b.tau_p):.15g}, crossing = "
               f"{tau:.15g}, rel diff = {abs(tau - float(b.tau_p)) / tau:.2e}, calls = {calls}")
         assert abs(tau - float(b.tau_p)) <= RTOL_TAU * tau
-        assert abs(omega - float(b.omega)) <= 1e-8 * omega
+        assert abs(omega - float(b.omega)) <= RTOL_TAU * omega
         assert ps.tau_p_star(net) < tau
         taus[q] = tau
     # The paper's Remark after Prop. single_pin_thm1 says tau_p^M does not depend on the pinned
     # node; the engine's crossings differ by far more than any tolerance.
     assert abs(taus[0] - taus[leaf]) > 1e-3 * taus[0]
+    # The paper's printed reading of the weights (zeta = the Perron vector, 1/n here) makes the
+    # bound node-independent -- 0.70688 for both -- and for the leaf it lies above the engine's
+    # crossing 0.41936, so it is not a sufficient condition: at tau_p = 0.6 < printed tau_p^M the
+    # engine certifies instability.
+    printed = {q: float(ps.single_pin_delay_bound(ps.PinnedNetwork.from_graph(
+        er100, pinned=[q], c=4.48), reading="printed").tau_p) for q in (0, leaf)}
+    assert printed[0] == pytest.approx(printed[leaf], rel=1e-12)
+    assert taus[leaf] < 0.6 < printed[leaf]
+    assert ps.count_roots_right_of(ps.PinnedNetwork.from_graph(er100, pinned=[leaf], c=4.48,
+                                                               tau_p=0.6), 0.0) > 0
 
 
 # =========================================================== Lambert-W roots versus the engine
-RING = nx.cycle_graph(8)
+RING = RING8
 COMPLETE = nx.complete_graph(5)
 DIRECTED_RING = nx.cycle_graph(7, create_using=nx.DiGraph)
 
@@ -168,7 +207,8 @@ def test_lambert_w_roots_are_the_engine_roots(graph, pinned, tau, c):
     # ref: the engine's certified k = 8 rightmost roots (with multiplicity).  Tolerance 1e-12
     # absolute (roots are O(1)): both sides are double precision -- scipy's lambertw and
     # eig(A - cD) to a few ulp, the engine's Newton polish to backward error ~eps, and the roots
-    # are simple or semisimple (A symmetric or normal), so forward error ~ 1e-15 (observed <= 4e-15).
+    # are simple or semisimple (the repeated ones of the ring and K5 come from a symmetric A - cD),
+    # so the forward error is ~1e-15 (observed <= 3.6e-15).
     net = ps.PinnedNetwork.from_graph(graph, pinned=pinned, c=c, tau_r=tau, tau_p=tau)
     engine = ps.rightmost_roots(net, k=8)
     W = ps.lambert_w_roots(net, branches=range(-6, 7)).ravel()
@@ -226,11 +266,13 @@ def test_small_c_slope_and_error_orders(name):
     Dq = [x.real / h for x, h in zip(lam, hs)]
     R1 = [2 * Dq[0] - Dq[1], 2 * Dq[1] - Dq[2]]          # l1 - l3 h**2 / 2 + ...
     slope_fd = (4 * R1[0] - R1[1]) / 3
-    print(f"{name}: lambda_1^1 = {l1:.15g}, Richardson = {slope_fd:.15g}, diff = {abs(slope_fd - l1):.2e}")
+    print(f"{name}: lambda_1^1 = {l1:.15g}, Richardson = {slope_fd:.15g}, "
+          f"diff = {abs(slope_fd - l1):.2e}")
     assert abs(slope_fd - l1) <= 1e-6
     # the second-order coefficient from the same data: (D(h) - l1) / h -> l2, O(h) error
     l2_fd = 2 * (Dq[0] - l1) / hs[0] - (Dq[1] - l1) / hs[1]      # Richardson: O(h**2)
-    assert abs(l2_fd - l2) <= 1e-4 * max(1.0, abs(l2))          # O(h**2) ~ 1e-7 + 1e-15/h**2 ~ 1e-7
+    # error O(h**2) ~ 1e-8 plus rounding ~ 1e-15 / h**2 ~ 3e-8; observed 2e-9..7e-9
+    assert abs(l2_fd - l2) <= 1e-6
 
     # (b) orders.  ref: the engine's dominant root (real) on c in [1e-3, 3e-2]; the errors
     # (1e-8..1e-5 for order 1, 1e-12..1e-7 for order 2) are far above the engine's ~1e-16.
@@ -246,13 +288,11 @@ def test_small_c_slope_and_error_orders(name):
 
 
 # ======================================================================= large c, tau_p = 1/c
-def test_large_c_limit_is_approached_at_rate_one_over_c(er100):
-    # Prop. 5 setting of the paper: E-R n = 100, p = 0.03, 30 pinned, tau_r = 0.1, tau_p = 1/c.
-    pinned = ps.pin_random(100, 0.3, seed=0)
-    net = ps.PinnedNetwork.from_graph(er100, pinned=pinned, c=10.0, tau_r=0.1, tau_p=0.1)
+def _large_c_decay(net):
+    """``mu*`` checked against method="engine"; the fitted decay order of ``|lambda(c) - mu*|``."""
     mu = ps.large_c_limit(net)
     # ref: the engine on the reduced problem; both double precision, mu* is a simple real root
-    # (Perron), so agreement to a few ulp is expected; tolerance 1e-12 (observed ~3e-15).
+    # (Perron), so agreement to a few ulp is expected; tolerance 1e-12 (observed 6e-17..3e-15).
     mu_engine = ps.large_c_limit(net, method="engine")
     assert abs(mu - mu_engine) <= 1e-12
     assert mu.imag == 0 and mu.real < 0
@@ -264,9 +304,22 @@ def test_large_c_limit_is_approached_at_rate_one_over_c(er100):
           f"fitted decay order = {order:.4f}")
     assert np.all(lam.real < 0)
     assert np.all(np.diff(err) < 0)
-    # Prop. 5 states only o(1); the first-order perturbation in eps = 1/c predicts O(1/c).
-    # Observed 1.005; the range allows the pre-asymptotic curvature at c = 10.
-    assert 0.9 <= order <= 1.1
+    return order
+
+
+def test_large_c_limit_is_approached_at_rate_one_over_c(er100):
+    # Prop. 5 setting of the paper: E-R n = 100, p = 0.03, 30 pinned, tau_r = 0.1, tau_p = 1/c
+    # (c tau_p = 1 < pi/2).  Prop. 5 states only o(1); the first-order perturbation in eps = 1/c
+    # predicts O(1/c).  Observed order 1.002; the range allows pre-asymptotic curvature at c = 10.
+    pinned = ps.pin_random(100, 0.3, seed=0)
+    net = ps.PinnedNetwork.from_graph(er100, pinned=pinned, c=10.0, tau_r=0.1, tau_p=0.1)
+    assert 0.9 <= _large_c_decay(net) <= 1.1
+
+
+def test_large_c_limit_directed():
+    # The weighted digraph of the small-c test, 2 of 12 pinned, tau_r = 0.3.  Observed 0.976.
+    net = ps.PinnedNetwork.from_graph(_digraph(), pinned=[2, 7], c=10.0, tau_r=0.3, tau_p=0.1)
+    assert 0.9 <= _large_c_decay(net) <= 1.1
 
 
 # ============================================================== H(c, l) and Proposition 1
@@ -315,9 +368,10 @@ def test_gershgorin_bound_monotone_where_the_paper_says():
     assert np.all(np.diff(rs * h) > 0)       # decreasing in c (for every l)
     # Found: the claim holds on the whole scanned range r = l / c in [1e-6, 1e6] (12 decades;
     # also at l = 0, H = pi / (2 c)).  Asymptotes: h(r) = pi/2 - 0.862 r + ... (r -> 0) and
-    # h(r) sqrt(r) -> ~1.97 (r -> inf), so neither monotonicity can fail beyond the scan.
+    # h(r) sqrt(r) -> ~1.974 (r -> inf; 1.9738 at r = 1e8), so a violation outside the scanned
+    # range is not expected either (not proved).
     assert h[0] == pytest.approx(np.pi / 2, abs=1e-5)
-    assert 1.9 <= h[-1] * np.sqrt(rs[-1]) <= 2.0
+    assert 1.96 <= h[-1] * np.sqrt(rs[-1]) <= 1.98
 
 
 def test_degree_ordering_of_H_does_not_carry_over_to_the_exact_bound(er100):
@@ -351,6 +405,7 @@ def _random_small_networks():
     # plus a back edge 4 -> 2 (source component {0}, pinned)
     D = nx.DiGraph([(0, 1), (1, 2), (2, 3), (3, 4), (4, 2)])
     out.append(("dipath", D, [0], 1.7))
+    out.append(("digraph", _digraph(), [2, 7], 1.3))     # weighted, strongly connected
     return out
 
 
@@ -362,7 +417,7 @@ def test_proposition_1_on_random_small_networks(name, graph, pinned, c):
     net = ps.PinnedNetwork.from_graph(graph, pinned=pinned, c=c)
     assert net.satisfies_H()
     tau_p = 0.999 * ps.tau_p_star(net)
-    for tau_r in (0.0, 0.3, 2.0):
+    for tau_r in (0.0, 0.3, 2.0, 10.0):
         probe = net.replace(tau_p=tau_p, tau_r=tau_r)
         assert ps.count_roots_right_of(probe, 0.0) == 0, (name, tau_r)
         assert ps.dominant_root(probe).value.real < 0

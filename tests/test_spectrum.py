@@ -256,3 +256,16 @@ def test_bad_dps_and_root():
         ps.refine(net, "abc")
     with pytest.raises(ps.ParameterError, match="lam"):
         ps.characteristic_matrix(net, complex("nan"))
+
+
+def test_long_pinning_delay_and_both_normalisers_agree():
+    # tau_p ~ 11: the Lambert-W zeros of the decoupled normaliser are dense along the
+    # imaginary axis; only those inside the contour's height are enumerated.
+    from pinsym.spectrum import _count
+
+    net = ps.PinnedNetwork.from_graph(nx.random_labeled_tree(30, seed=1), pinned=[3], c=1.5, tau_p=10.9695)
+    r = ps.dominant_root(net)
+    assert abs(r.value.real) < 1e-2 and r.value.imag > 0.1
+    prob = _Problem(net)
+    for alpha in [r.value.real - 5e-3, 0.0]:
+        assert _count(prob, alpha, normaliser="diagonal") == _count(prob, alpha, normaliser="delay-free")
