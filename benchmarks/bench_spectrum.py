@@ -61,6 +61,13 @@ def run_case(case, repeats):
         r = ps.dominant_root(net)
         times.append(time.perf_counter() - t0)
     out["dominant_s"] = statistics.median(times)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r0 = ps.dominant_root(net, verify=False)
+        times.append(time.perf_counter() - t0)
+    out["search_s"] = statistics.median(times)
+    out["search_agrees"] = bool(abs(r0.value - ps.dominant_root(net).value) <= 1e-12 * max(1, abs(r0.value)))
     out["root"] = [r.value.real, r.value.imag]
     out["backward_error"] = r.residual
     if net.n <= 1000:
@@ -105,15 +112,17 @@ def main():
     def f(x, fmt):
         return "—" if x is None else format(x, fmt)
 
-    print("| case | n | dominant_root median | certified | count_roots_right_of(0) | peak RSS | "
-          "error vs refine | backward error | dense N=8 baseline | ratio |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| case | n | dominant_root median | certified | search only (verify=False) | count_roots_right_of(0) | "
+          "peak RSS | error vs refine | backward error | dense N=8 baseline | ratio (certified / search) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        ratio = r["baseline_s"] / r["dominant_s"] if "baseline_s" in r else None
+        ratio = (f"{r['baseline_s'] / r['dominant_s']:.0f}x / {r['baseline_s'] / r['search_s']:.0f}x"
+                 if "baseline_s" in r else None)
         print(f"| {r['case']} | {r['n']} | {r['dominant_s'] * 1e3:.1f} ms | {'yes' if r['certified'] else 'no'} | "
+              f"{r['search_s'] * 1e3:.1f} ms{'' if r['search_agrees'] else ' (differs!)'} | "
               f"{f(r.get('count_s', None) and r['count_s'] * 1e3, '.1f')} ms | {r['peak_rss_mb']:.0f} MB | "
               f"{f(r.get('refine_error'), '.1e')} | {r['backward_error']:.1e} | "
-              f"{f(r.get('baseline_s', None) and r['baseline_s'] * 1e3, '.0f')} ms | {f(ratio, '.0f')}x |")
+              f"{f(r.get('baseline_s', None) and r['baseline_s'] * 1e3, '.0f')} ms | {f(ratio, 's')} |")
     for r in rows:
         print(f"{r['case']}: dominant root {complex(*r['root']):.15g}" +
               (f", baseline (N=8) nearest eigenvalue error {r['baseline_root_error']:.1e}" if "baseline_root_error" in r else ""))

@@ -671,7 +671,7 @@ class _DelayFreeNormaliser:
         scale = prob.scale()
         L = np.diag(prob.k) - prob.A_dense() + np.diag(prob.c * prob.d)
         sym = np.array_equal(L, L.T)
-        if sym and not prob.sparse:  # N(lam) = Q (lam + beta + Lambda) Q^T: phase and solves in O(n), O(n^2)
+        if sym and (not prob.sparse or prob.n <= 500):  # N = Q (lam + beta + Lambda) Q^T: O(n), O(n^2) per point
             ev, self._Q = np.linalg.eigh(L)
             ev = ev.astype(complex)
         elif sym:  # sparse storage: factorise N per point (cheap), eigenvalues only for the count
