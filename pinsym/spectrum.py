@@ -57,6 +57,8 @@ __all__ = [
     "refine",
     "root_bound",
     "VERIFY_MAX_N",
+    "CertificateWarning",
+    "CertificateTooCostly",
 ]
 
 _EPS = np.finfo(float).eps
@@ -144,8 +146,10 @@ def rightmost_roots(net, k=6, *, verify=None):
     verify : bool or None
         Certify with the argument principle that no root to the right of the last
         one returned was missed.  ``None`` (default) certifies when
-        ``net.n <= VERIFY_MAX_N``; without it the result rests on the collocation
-        search (shift-invert Arnoldi discs around the shifts) alone.
+        ``net.n <= VERIFY_MAX_N`` and the contour is affordable (otherwise it warns
+        with :class:`CertificateWarning`); ``True`` certifies or raises; without a
+        certificate the result rests on the collocation search (shift-invert Arnoldi
+        discs around the shifts) alone, which can miss roots far up the imaginary axis.
 
     Returns
     -------
@@ -159,9 +163,8 @@ def rightmost_roots(net, k=6, *, verify=None):
     """
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ParameterError(f"k: expected an integer >= 1, got {k!r}")
-    if verify is None:
-        verify = net.n <= VERIFY_MAX_N
-    return _Search(_Problem(net)).rightmost(int(k), verify=bool(verify))
+    mode = ("auto" if net.n <= VERIFY_MAX_N else False) if verify is None else ("strict" if verify else False)
+    return _Search(_Problem(net)).rightmost(int(k), verify=mode)
 
 
 def dominant_root(net, *, verify=None):
@@ -626,6 +629,14 @@ def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
     return np.array(zs, dtype=complex)
 
 
+class CertificateTooCostly(ConvergenceError):
+    """The argument-principle certificate would need more contour samples than allowed."""
+
+
+class CertificateWarning(UserWarning):
+    """Roots returned without the argument-principle certificate (see the message)."""
+
+
 class _DiagonalNormaliser:
     """``prod_i delta_i(lam)``, ``delta_i = lam + L_ii + beta + c d_i e^{-lam tau_p}``: the decoupled
     nodes, zeros known through the Lambert W function.  Works at any size."""
@@ -713,7 +724,7 @@ class _DelayFreeNormaliser:
         return 0.0
 
 
-def _count(prob, alpha, *, known=(), max_points=200000, normaliser="auto"):
+def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
     """Argument-principle count of roots with ``Re lam > alpha`` (see count_roots_right_of).
 
     ``known`` are points (e.g. roots already found) near which the contour is sampled
@@ -753,9 +764,10 @@ def _count(prob, alpha, *, known=(), max_points=200000, normaliser="auto"):
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
         ph, _ = F.phase_logabs()
         nph, nprobe = norm(lam, probes, F)
-        Y = F.solve(prob.dmv(lam, probes)) - nprobe
-        fro = np.sqrt(np.mean(np.sum(np.abs(Y) ** 2, axis=0)))
-        tr = abs(np.mean(np.sum(probes.conj() * Y, axis=0)))
+        with np.errstate(over="ignore", invalid="ignore"):  # huge near a root: a tiny step
+            Y = F.solve(prob.dmv(lam, probes)) - nprobe
+            fro = np.sqrt(np.mean(np.sum(np.abs(Y) ** 2, axis=0)))
+            tr = abs(np.mean(np.sum(probes.conj() * Y, axis=0)))
         speed = fro + tr if np.isfinite(fro) else np.inf
         speed += norm.speed(lam, hmin)
         if extra.size:
@@ -764,6 +776,18 @@ def _count(prob, alpha, *, known=(), max_points=200000, normaliser="auto"):
         return ph - nph, float(np.clip(h, hmin, hmax))
 
     corners = [complex(Rb, 0.0), complex(Rb, Rb), complex(alpha, Rb), complex(alpha, 0.0)]
+    # a-priori cost: the number of samples the step rule will need, from 12 probes per edge
+    # (far to the left of the roots the box grows like e^{-alpha tau} and the phase winds
+    # with every unit of height, so a certificate can be out of reach; say so at once)
+    estimate = 0.0
+    for a, b in zip(corners[:-1], corners[1:]):
+        hs = [phase(a + t * (b - a))[1] for t in (np.arange(12) + 0.5) / 12]
+        estimate += abs(b - a) * float(np.mean(1.0 / np.asarray(hs)))
+    if estimate > max_points:
+        raise CertificateTooCostly(
+            f"count_roots_right_of: the contour for alpha = {alpha:.6g} would need about {estimate:.3g} "
+            f"samples (box half-width {Rb:.3g}); more than max_points = {max_points}",
+            {"alpha": alpha, "estimate": estimate, "R": Rb})
     total, npts = 0.0, 0
     for a, b in zip(corners[:-1], corners[1:]):
         length = abs(b - a)
@@ -853,7 +877,13 @@ class _Search:
                                        {"N": N // 2})
         out = _take(roots, k)
         if verify:
-            out = self._certify(out, roots, k)
+            try:
+                out = self._certify(out, roots, k)
+            except CertificateTooCostly as exc:
+                if verify == "strict":
+                    raise
+                warnings.warn(f"rightmost_roots: returned without certificate: {exc}", CertificateWarning,
+                              stacklevel=3)
         return out
 
     def _arnoldi(self, coll, sigma, nev):
