@@ -497,6 +497,14 @@ def _null_vectors(prob, lam, iters=3):
 
 def _polish(prob, lam, v=None, w=None, maxit=40):
     """Two-sided Rayleigh-functional Newton.  Returns ``(lam, residual, iterations, converged, v)``."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = _polish_steps(prob, lam, v, w, maxit)
+    if not np.isfinite(out[0]):
+        return complex(lam), np.inf, out[2], False, out[4]
+    return out
+
+
+def _polish_steps(prob, lam, v, w, maxit):
     n = prob.n
     if v is None:
         rng = np.random.default_rng(7)
@@ -937,6 +945,11 @@ class _Search:
         for g in groups:
             if kth_real is not None and len(reals_below) >= 2:
                 break
+            est = g["est"]
+            with np.errstate(over="ignore"):
+                gersh = p.bound(est.real)
+            if not abs(est) <= 1.5 * gersh + self.scale:
+                continue  # outside every Gershgorin region: a spurious collocation eigenvalue
             if p.n >= _RII_MIN_N and getattr(self, "_shift_factor", None) is not None:
                 lam, res, its, conv, v = _polish_rii(p, g["est"], g["v"], self._shift_factor)
             else:
