@@ -26,6 +26,19 @@ def notebook_stems():
     return sorted(p.stem for p in NOTEBOOKS.glob("[0-9][0-9]-*.ipynb"))
 
 
+#: BLAS/OpenMP thread counts for the notebook kernels: one thread makes every rounding, and
+#: hence every figure's pixels, independent of the machine's load and core count.
+DETERMINISTIC_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                     "MPLBACKEND": "Agg", "PYTHONHASHSEED": "0"}
+
+
+def deterministic_environment():
+    """Set :data:`DETERMINISTIC_ENV` in ``os.environ`` (inherited by the kernels started later)."""
+    import os
+
+    os.environ.update(DETERMINISTIC_ENV)
+
+
 def _execute(path, timeout=900):
     import nbformat
     from nbclient import NotebookClient
@@ -62,6 +75,7 @@ def run_notebooks(only=None, jobs=1, out=print):
         out(f"pinsym reproduce: no notebooks in {NOTEBOOKS} yet, so no figure was regenerated.")
         return 0
     FIGURES.mkdir(exist_ok=True)
+    deterministic_environment()
     failures = []
 
     def one(stem):

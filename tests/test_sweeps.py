@@ -132,10 +132,13 @@ def test_sweeps_run_on_executors():
     with cf.ProcessPoolExecutor(1, mp_context=mpc.get_context("spawn")) as pool:
         spawned = small_c_panel("c", [0.1, 0.3], executor=pool, **kw)
         large = large_c_panel([10.0], n=12, f=0.25, mean_degree=4.0, lyapunov_max_c=0, executor=pool)
+    # a spawned worker may run BLAS with another thread count than this process (the test
+    # environment pins kernels to one thread): equal up to rounding, 1e-13 relative
     for other in (threaded, spawned):
-        np.testing.assert_array_equal(other.exact, serial.exact)
-        np.testing.assert_array_equal(other.estimate2, serial.estimate2)
-    assert large.exact[0] == large_c_panel([10.0], n=12, f=0.25, mean_degree=4.0, lyapunov_max_c=0).exact[0]
+        np.testing.assert_allclose(other.exact, serial.exact, rtol=1e-13, atol=1e-16)
+        np.testing.assert_allclose(other.estimate2, serial.estimate2, rtol=1e-13, atol=1e-16)
+    ref = large_c_panel([10.0], n=12, f=0.25, mean_degree=4.0, lyapunov_max_c=0).exact[0]
+    assert abs(large.exact[0] - ref) <= 1e-13 * abs(ref)
 
 
 @pytest.mark.parametrize("call, match", [
