@@ -435,16 +435,6 @@ class _Problem:
         M[np.diag_indices(self.n)] = diag
         return M
 
-    def dmatrix(self, lam):
-        """``Delta'(lam) = I + tau_r A e^{-lam tau_r} - c tau_p D e^{-lam tau_p}``."""
-        er, ep = self._exps(lam)
-        diag = 1.0 - self.c * self.tau_p * self.d * ep
-        if self.sparse:
-            return (self.tau_r * er) * self.A + sp.diags(diag)
-        M = (self.tau_r * er) * self.A.astype(complex)
-        M[np.diag_indices(self.n)] += diag
-        return M
-
     def dmv(self, lam, z):
         """``Delta'(lam) @ z`` (``z`` a vector or an ``(n, m)`` block)."""
         er, ep = self._exps(lam)
@@ -469,9 +459,6 @@ class _Problem:
         scale = abs(lam) + kmax + abs(er) * kmax + self.c * abs(ep) * float(self.d.max())
         r = np.linalg.norm(self.matrix(lam) @ v) / max(np.linalg.norm(v), np.finfo(float).tiny)
         return float(r / max(scale, np.finfo(float).tiny))
-
-    def fro(self, M):
-        return float(sp.linalg.norm(M)) if sp.issparse(M) else float(np.linalg.norm(M))
 
     def scale(self):
         return 1.0 + float(self.k.max()) + self.c

@@ -55,7 +55,6 @@ def test_all_pinned_without_transmission_delay(graph):
     net = ps.PinnedNetwork.from_graph(graph, pinned=list(graph), c=1.5, tau_r=0.0, tau_p=0.7)
     ref = oracles.all_pinned_no_transmission(net.L, 1.5, 0.7)
     roots = ps.rightmost_roots(net, 8)
-    np.testing.assert_allclose(np.sort_complex(expand(roots))[:0], [])  # shape sanity
     got = expand(roots)
     np.testing.assert_allclose(got, ref[: got.size], rtol=RTOL, atol=RTOL)
 
@@ -173,8 +172,10 @@ def test_collocation_newton_and_refine_agree():
             z = ps.refine(net, r, dps=50)
             # 50-digit value vs double: the double root is correct to ~1e-15 relative
             assert abs(complex(z) - r.value) <= 1e-13 * max(1, abs(r.value))
-            # and refine really converged: |det Delta(z)| tiny relative to the scale of Delta
-            assert abs(z - mp.mpc(r.value)) < 1e-12
+        # and refine converged to its 50 digits: a 70-digit refinement agrees to 1e-48
+        with mp.workdps(70):
+            z70 = ps.refine(net, r, dps=70)
+            assert abs(z70 - z) <= mp.mpf(10) ** -48 * max(1, abs(z70))
 
 
 def test_count_against_closed_form_counts():
