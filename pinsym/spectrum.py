@@ -329,7 +329,7 @@ class _DenseLU:
     def solve_H(self, b):
         return sla.lu_solve((self.lu, self.piv), b, trans=2, check_finite=False)
 
-    def phase_logabs(self):
+    def phase_logabs(self, cache=None):
         """``arg det`` (mod 2 pi) and ``log |det|``."""
         swaps = np.count_nonzero(self.piv != np.arange(self.piv.size))
         return (np.angle(self.udiag).sum() + np.pi * swaps, np.log(np.abs(self.udiag)).sum())
@@ -357,17 +357,26 @@ class _SparseLU:
             return np.full(np.shape(b), np.nan, dtype=complex)
         return self.f.solve(np.asarray(b, dtype=complex), trans="H")
 
-    def phase_logabs(self):
+    def phase_logabs(self, cache=None):
+        """``arg det`` (mod 2 pi) and ``log |det|``; ``cache`` (a dict) keeps permutation parities."""
         if self.f is None:
             return 0.0, -np.inf
         u = self.f.U.diagonal()
-        par = _perm_parity(self.f.perm_r) + _perm_parity(self.f.perm_c)
+        par = _perm_parity(self.f.perm_r, cache) + _perm_parity(self.f.perm_c, cache)
         return np.angle(u).sum() + np.pi * par, np.log(np.abs(u)).sum()
 
 
-def _perm_parity(p):
+def _perm_parity(p, cache=None):
     """Parity of a permutation, ``(n - #cycles) mod 2``; cycles found by pointer doubling."""
     p = np.asarray(p, dtype=np.intp)
+    if cache is not None:
+        key = p.tobytes()
+        par = cache.get(key)
+        if par is None:
+            if len(cache) > 64:
+                cache.clear()
+            par = cache[key] = _perm_parity(p)
+        return par
     n = p.size
     low = np.arange(n)
     q = p.copy()
@@ -411,11 +420,63 @@ class _Problem:
         else:
             self.A = np.asarray(A, dtype=float)
 
+        self.parity_cache = {}
+        if sp.issparse(self.A):
+            self.hermitian = (abs(self.A - self.A.T) > 0).nnz == 0
+            absA = abs(self.A)
+            n1, ninf = float(absA.sum(axis=0).max()), float(absA.sum(axis=1).max())
+        else:
+            self.hermitian = bool(np.array_equal(self.A, self.A.T))
+            n1, ninf = float(np.abs(self.A).sum(axis=0).max()), float(np.abs(self.A).sum(axis=1).max())
+        # |w^H A w| <= numerical radius <= (||A||_1 + ||A||_inf) / 2; = rho(A) <= ||A||_inf if symmetric
+        self.rho = ninf if self.hermitian else 0.5 * (n1 + ninf)
+
+    def lowrank(self):
+        if getattr(self, "_lowrank", None) is None:
+            self._lowrank = _LowRank(self)
+        return self._lowrank
+
     def A_dense(self):
         return self.A.toarray() if sp.issparse(self.A) else self.A
 
     def bound(self, alpha):
         return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r)) + self.c * self.d * np.exp(-alpha * self.tau_p)))
+
+    def box(self, alpha):
+        """``(X, Y)``: every root with ``Re lam >= alpha`` has ``Re lam <= X`` and ``|Im lam| <= Y``.
+
+        A root ``lam = x + i y`` with unit null vector ``w`` satisfies
+        ``lam = -kappa - c delta e^{-lam tau_p} + a e^{-lam tau_r}`` with ``kappa = w^H K w`` in
+        ``[min L_ii, max L_ii]``, ``delta = w^H D w`` in ``[0, 1]`` and ``a = w^H A w`` in the numerical
+        range of ``A`` (real for a symmetric ``A``).  Taking imaginary parts,
+        ``|y| <= g(|y|) = c e^{-alpha tau_p} min(1, |y| tau_p) + rho e^{-alpha tau_r} s(|y|)``, with
+        ``s = min(1, |y| tau_r)`` if ``A`` is symmetric and 1 otherwise; ``g`` is nondecreasing, so
+        the iterates ``Y <- g(Y)`` from ``Y = g(inf)`` stay upper bounds.  Real parts give
+        ``x <= -min L_ii + rho e^{-alpha tau_r} + c e^{-alpha tau_p} max_{|y| <= Y} max(0, -cos(y tau_p))``.
+        Both are capped by the Gershgorin radius :meth:`bound`.
+        """
+        R = self.bound(alpha)
+        pinned = self.c > 0 and bool(np.any(self.d))
+        with np.errstate(over="ignore"):
+            cp = self.c * np.exp(-alpha * self.tau_p) if pinned else 0.0
+            ar = self.rho * np.exp(-alpha * self.tau_r)
+        if not (np.isfinite(cp) and np.isfinite(ar)):
+            return R, R
+
+        def g(y):
+            return cp * min(1.0, y * self.tau_p) + ar * (min(1.0, y * self.tau_r) if self.hermitian else 1.0)
+
+        Y = cp + ar
+        for _ in range(200):
+            Yn = g(Y)
+            if Yn >= Y * (1 - 1e-12):
+                break
+            Y = Yn
+        Y = min(Y, R)
+        phase_p = Y * self.tau_p
+        worst = 0.0 if phase_p <= np.pi / 2 else (-np.cos(phase_p) if phase_p < np.pi else 1.0)
+        X = min(R, -float(self.k.min()) + ar + cp * worst)
+        return float(X), float(Y)
 
     def _exps(self, lam):
         return np.exp(-lam * self.tau_r), np.exp(-lam * self.tau_p)
@@ -445,7 +506,8 @@ class _Problem:
         """``Delta'(lam)^H @ z``."""
         er, ep = self._exps(lam)
         AH = self._AH if self.sparse else self.A.T
-        return np.conj(self.tau_r * er) * (AH @ z) + np.conj(1.0 - self.c * self.tau_p * self.d * ep) * z
+        diag = np.conj(1.0 - self.c * self.tau_p * self.d * ep)
+        return np.conj(self.tau_r * er) * (AH @ z) + (diag if z.ndim == 1 else diag[:, None]) * z
 
     def factor(self, lam, er=None, ep=None):
         M = self.matrix(lam, er, ep)
@@ -586,7 +648,7 @@ def _polish_rii(prob, lam, v, F, maxit=60):
 def _scalar_zeros(kk, c, tp, alpha_low, im_max=np.inf):
     """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` and ``|Im lam| <= im_max``
     (Lambert W branches; branch ``j`` has ``|Im W_j| >= (2|j| - 2) pi``)."""
-    if c == 0.0 or tp * (abs(kk) + c) <= 1e-12:
+    if c == 0.0 or tp * (abs(kk) + abs(c)) <= 1e-12:
         # no delay, or a negligible one: one zero near -(kk + c), the others at Re ~ log(c tp) / tp
         z = -(kk + c)
         return np.array([z + 0j]) if z > alpha_low else np.zeros(0, complex)
@@ -624,6 +686,13 @@ def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
     return np.array(zs, dtype=complex)
 
 
+def _inside(z, box):
+    """How many of the points ``z`` lie inside the box ``(alpha, X, Y)``."""
+    alpha, Xb, Yb = box
+    z = np.asarray(z, dtype=complex)
+    return int(np.count_nonzero((z.real > alpha) & (z.real < Xb) & (np.abs(z.imag) < Yb)))
+
+
 class CertificateTooCostly(ConvergenceError):
     """The argument-principle certificate would need more contour samples than allowed."""
 
@@ -636,20 +705,20 @@ class _DiagonalNormaliser:
     """``prod_i delta_i(lam)``, ``delta_i = lam + L_ii + beta + c d_i e^{-lam tau_p}``: the decoupled
     nodes, zeros known through the Lambert W function.  Works at any size."""
 
-    def __init__(self, prob, alpha, hmax, Rb):
+    def __init__(self, prob, box, hmax):
+        alpha, Xb, Yb = box
         scale = prob.scale()
         best = None
         for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
-            zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta, Rb + 2 * hmax)
-            near = zs[np.abs(zs.imag) <= Rb]
+            zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta, Yb + 2 * hmax)
+            near = zs[np.abs(zs.imag) <= Yb]
             dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
             if best is None or dist > best[0]:
                 best = (dist, beta, zs)
             if dist >= 0.02 * scale:
                 break
         _, self.beta, zs = best
-        self.zero_count = int(np.count_nonzero(zs.real > alpha))
-        zs = zs[np.abs(zs.imag) <= Rb + 2 * hmax]
+        self.zero_count = _inside(zs, box)
         self.zeros, self.mult = (np.unique(zs, return_counts=True) if zs.size else (zs, np.zeros(0)))
         self.prob = prob
 
@@ -673,7 +742,8 @@ class _DelayFreeNormaliser:
     moderate delays it cancels the bulk of the roots near the real axis, so the phase of
     ``det Delta / det N`` varies slowly and the contour needs few points."""
 
-    def __init__(self, prob, alpha, Rb):
+    def __init__(self, prob, box):
+        alpha, Xb, Yb = box
         scale = prob.scale()
         L = np.diag(prob.k) - prob.A_dense() + np.diag(prob.c * prob.d)
         sym = np.array_equal(L, L.T)
@@ -687,14 +757,14 @@ class _DelayFreeNormaliser:
         best = None
         for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
             z = -ev - beta
-            near = z[np.abs(z.imag) <= Rb]
+            near = z[np.abs(z.imag) <= Yb]
             dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
             if best is None or dist > best[0]:
                 best = (dist, beta)
             if dist >= 0.02 * scale:
                 break
         self.beta = best[1]
-        self.zero_count = int(np.count_nonzero((-ev - self.beta).real > alpha))
+        self.zero_count = _inside(-ev - self.beta, box)
         self.prob = prob
         self._ev = ev
         self._M = L + self.beta * np.eye(prob.n)
@@ -719,36 +789,365 @@ class _DelayFreeNormaliser:
         return 0.0
 
 
+def _null_spaces(prob, lam, m, iters=2):
+    """Right and left null bases ``V``, ``W`` (``n x m``, orthonormal columns) of ``Delta(lam)``
+    at a root of multiplicity ``m``, by block inverse iteration from a point a rounding-level
+    distance off the root (``Delta(lam)`` itself may be exactly singular)."""
+    scale = prob.scale()
+    mu = lam + 1e-9 * scale * (1 + 0.5j) * max(1.0, abs(lam) / scale)
+    F = prob.factor(mu)
+    if F.singular:
+        return None
+    rng = np.random.default_rng(4321)
+    V = rng.standard_normal((prob.n, m)) + 0j
+    W = V.copy()
+    for _ in range(iters):
+        with np.errstate(over="ignore", invalid="ignore"):
+            V, W = F.solve(V), F.solve_H(W)
+        if not (np.all(np.isfinite(V)) and np.all(np.isfinite(W))):
+            return None
+        V, W = np.linalg.qr(V)[0], np.linalg.qr(W)[0]
+    return V, W
+
+
+class _Deflation:
+    """Known roots divided out of ``det Delta``: ``f = det Delta / (N prod_j (lam - r_j)^{m_j})``.
+
+    Dividing by the known factors is exact bookkeeping (the count adds the ``m_j`` of the
+    ``r_j`` inside the contour), so it is valid whatever the ``r_j`` are.  It pays because
+    the known roots are the ones next to the contour: with them divided out the phase of
+    ``f`` varies slowly there.  For the step control the principal parts
+    ``V_j S_j^{-1} W_j^H Delta'(r_j) / (lam - r_j)`` (``S_j = W_j^H Delta'(r_j) V_j``; the
+    residue of ``Delta^{-1} Delta'`` at a semisimple root) are subtracted from
+    ``Delta^{-1} Delta'``, so that a probe sees only the roots that are not known.  A root
+    whose null bases do not give a well-conditioned ``S_j`` (a Jordan chain) keeps its pole
+    in the step control, which is then merely cautious near it."""
+
+    def __init__(self, prob, known, box):
+        alpha, Xb, Yb = box
+        pts, mult = [], []
+        for r in known:
+            lam, m = (r.value, r.multiplicity) if isinstance(r, Root) else (complex(r), 1)
+            if lam.imag < 0:
+                continue  # its conjugate partner is in the list (or is added below)
+            pts.append(lam)
+            mult.append(m)
+        self.r = np.array(pts, dtype=complex)
+        self.m = np.array(mult, dtype=float)
+        self.inside = 0
+        V_all, U_all, rr = [], [], []
+        for lam, m in zip(pts, mult):
+            self.inside += int(m) * _inside([lam, lam.conjugate()] if lam.imag else [lam], box)
+            # the step control needs the principal part only near the contour
+            near = (lam.real > alpha - 0.5 * (Xb - alpha) - 0.1 * Yb and abs(lam.imag) < 1.5 * Yb)
+            if not near:
+                continue
+            bases = _null_spaces(prob, lam, int(m))
+            if bases is None:
+                continue
+            V, W = bases
+            S = W.conj().T @ prob.dmv(lam, V)
+            if not np.all(np.isfinite(S)) or np.linalg.cond(S) > 1e8:
+                continue
+            U = np.linalg.solve(S, prob.dmv_H(lam, W).conj().T)  # S^{-1} W^H Delta'(lam)
+            for VV, UU, rt in ([(V, U, lam)] if lam.imag == 0 else [(V, U, lam), (V.conj(), U.conj(), lam.conjugate())]):
+                V_all.append(VV)
+                U_all.append(UU)
+                rr.append(np.full(VV.shape[1], rt))
+        if V_all:
+            self.V = np.hstack(V_all)
+            self.U = np.vstack(U_all)
+            self.rp = np.concatenate(rr)
+        else:
+            self.V = None
+        # both members of each pair, for the phase
+        conj = self.r.imag != 0
+        self.r_all = np.concatenate([self.r, self.r[conj].conj()])
+        self.m_all = np.concatenate([self.m, self.m[conj]])
+
+    def phase(self, lam):
+        if not self.r_all.size:
+            return 0.0
+        return float(np.sum(self.m_all * np.angle(lam - self.r_all)))
+
+    def principal(self, lam, probes):
+        if self.V is None:
+            return 0.0
+        return self.V @ ((self.U @ probes) / (lam - self.rp)[:, None])
+
+
+#: the low-rank certificate is used up to this many pinned nodes (its samples cost O(n m^2))
+_LOWRANK_MAX_M = 64
+_LOWRANK_MAX_N = 2000
+
+
+class _LowRank:
+    """``Delta(lam) = U diag(b_i(lam)) U^T + c e^{-lam tau_p} E E^T`` for a symmetric ``A`` when
+    ``tau_r = 0`` (``b_i = lam + theta_i``, ``theta_i`` the eigenvalues of ``L``) or all ``L_ii``
+    are equal to ``k`` (``b_i = lam + k - a_i e^{-lam tau_r}``, ``a_i`` those of ``A``); ``E`` has
+    the ``m`` columns ``e_j`` of the pinned nodes.  Then
+
+        det Delta(lam) = prod_i b_i(lam) * det(I_m + c e^{-lam tau_p} F^T diag(1/b(lam)) F),
+
+    ``F = U^T E``, by the matrix determinant lemma.  The zeros of each ``b_i`` are known in closed
+    form (Lambert W), so the argument principle needs only the phase of the ``m x m``
+    determinant ``g``, whose logarithmic derivative ``tr(G^{-1} G')`` is computed exactly; the
+    samples are evaluated in vectorised batches.
+    """
+
+    def __init__(self, prob):
+        self.prob = prob
+        A = prob.A_dense()
+        if prob.tau_r == 0.0:
+            self.kind = "laplacian"
+            self.ev, U = np.linalg.eigh(np.diag(prob.k) - A)
+        else:
+            self.kind = "adjacency"
+            self.ev, U = np.linalg.eigh(A)
+            self.kk = float(prob.k[0])
+        self.F = U[np.flatnonzero(prob.d), :].T.copy()  # n x m
+        self.m = self.F.shape[1]
+        self.Ft, self.Fc = self.F.T.astype(complex), self.F.astype(complex)
+
+    @staticmethod
+    def applies(prob):
+        m = int(np.count_nonzero(prob.d)) if prob.c > 0 else 0
+        return (prob.hermitian and prob.n <= _LOWRANK_MAX_N and m <= _LOWRANK_MAX_M
+                and (prob.tau_r == 0.0 or np.all(prob.k == prob.k[0])))
+
+    def b_zeros(self, box, margin=0.0):
+        """Distinct zeros of ``prod_i b_i`` (eigenvalues equal to rounding merged) with
+        ``Re > alpha - margin`` and ``|Im| < Y + margin``, and their multiplicities."""
+        alpha, Xb, Yb = box
+        vals, mult = _merge_close(self.ev, 1e-13 * max(1.0, float(np.max(np.abs(self.ev)))))
+        if self.kind == "laplacian":
+            z, mu = (-vals).astype(complex), mult
+        else:
+            z, mu = [], []
+            for a, m in zip(vals, mult):
+                zs = _scalar_zeros(self.kk, -float(a), self.prob.tau_r, alpha - margin, Yb + margin)
+                z.extend(zs)
+                mu.extend([m] * zs.size)
+            z, mu = np.array(z, dtype=complex), np.array(mu, dtype=int)
+        sel = (z.real > alpha - margin) & (np.abs(z.imag) < Yb + margin)
+        return z[sel], mu[sel]
+
+    def b(self, lam):
+        """``b_i(lam)`` and ``b_i'(lam)`` for a vector of points: ``(M, n)`` arrays."""
+        lam = np.asarray(lam, dtype=complex)[:, None]
+        if self.kind == "laplacian":
+            b = lam + self.ev[None, :]
+            return b, np.ones_like(b)
+        e = np.exp(-lam * self.prob.tau_r)
+        return lam + self.kk - self.ev[None, :] * e, 1.0 + self.prob.tau_r * self.ev[None, :] * e
+
+    def g(self, lam):
+        """``arg g`` (mod 2 pi) and ``Y = G^{-1} G'`` (``(M, m, m)``, ``g'/g = tr Y``) at a
+        vector of points."""
+        p = self.prob
+        lam = np.asarray(lam, dtype=complex)
+        b, db = self.b(lam)
+        hit = np.any(b == 0, axis=1)
+        if np.any(hit):  # exactly at a zero of a b_i (not a root of det Delta): step off it
+            lam = np.where(hit, lam + 1e-12 * p.scale() * (1 + 1j), lam)
+            b, db = self.b(lam)
+        ib = 1.0 / b
+        if self.m == 0:
+            return np.zeros(lam.size), np.zeros((lam.size, 0, 0), complex)
+        W = np.concatenate([ib, -db * ib * ib])[:, None, :] * self.Ft[None, :, :]  # (2M, m, n)
+        SS = W @ self.Fc
+        S, dS = SS[: lam.size], SS[lam.size:]
+        e = (p.c * np.exp(-lam * p.tau_p))[:, None, None]
+        G = np.eye(self.m)[None, :, :] + e * S
+        dG = e * (dS - p.tau_p * S)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            sign, _ = np.linalg.slogdet(G)
+            Y = np.linalg.solve(G, dG)
+        ok = (sign != 0) & np.all(np.isfinite(Y), axis=(1, 2))
+        return np.angle(sign), np.where(ok[:, None, None], Y, np.inf)
+
+
+def _merge_close(x, tol):
+    """Sorted distinct values of the real array ``x`` up to ``tol``, with their counts."""
+    x = np.sort(np.asarray(x, dtype=float))
+    if not x.size:
+        return x, np.zeros(0, dtype=int)
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(x) > tol) + 1])
+    counts = np.diff(np.concatenate([starts, [x.size]]))
+    return x[starts], counts
+
+
+def _cluster_points(z, tol):
+    """Merge complex points closer than ``tol``: representatives and counts."""
+    reps, counts = [], []
+    for v in z:
+        for i, r in enumerate(reps):
+            if abs(v - r) <= tol:
+                counts[i] += 1
+                break
+        else:
+            reps.append(v)
+            counts.append(1)
+    return np.array(reps, dtype=complex), np.array(counts, dtype=int)
+
+
+def _count_lowrank(prob, box, max_points, known=()):
+    """Argument-principle count with the low-rank factorisation (:class:`_LowRank`).
+
+    ``det Delta = prod_i b_i * g``: the zeros of the ``b_i`` inside the box are counted in
+    closed form, and the winding of ``g`` (``m x m`` determinants, vectorised batches) is added.
+    The zeros (known roots) and poles (zeros of the ``b_i``) of ``g`` next to the contour are
+    divided out, ``g_d = g / prod_j (lam - z_j)^{t_j}``, the order ``t_j`` read off the residue
+    ``R_j`` of ``Y = G^{-1} G'`` (``t_j = tr R_j`` rounded, ``R_j`` measured at ``z_j + eps``;
+    a point that is neither zero nor pole of ``g`` gives ``t_j = 0`` and is dropped).  Exact
+    bookkeeping: the count adds the ``t_j`` inside the contour.  Step control: ``|tr Y_d|``
+    (the phase speed) plus the guard ``||Y_d||_F`` against zeros that are not known,
+    ``Y_d = Y - sum_j R_j / (lam - z_j)``.
+    """
+    alpha, Xb, Yb = box
+    lr = prob.lowrank()
+    scale = prob.scale()
+    half = (Xb - alpha) + 2 * Yb
+    hmax, hmin = half / 12.0, 1e-9 * scale
+    margin = 0.1 * half
+    bz, bmult = lr.b_zeros(box, margin)
+    zeros_b = int(sum(m for z, m in zip(bz, bmult) if _inside([z], box)))
+    if lr.m == 0:
+        return zeros_b
+
+    # singular points of g next to the contour: the known roots, and the b-zeros right of the
+    # leftmost known root (a pole whose neighbouring roots are not known partly cancels them in
+    # Y, and removing it alone would undo that) or within 1e-3 of the box size of the contour
+    kn, floor = [], np.inf
+    for r in known:
+        lam, m = (r.value, r.multiplicity) if isinstance(r, Root) else (complex(r), 1)
+        if lam.imag >= 0 and lam.real > alpha - margin and lam.imag < Yb + margin and lam.real < Xb + margin:
+            kn.append(lam)
+            floor = min(floor, lam.real)
+    bz = bz[(bz.imag >= 0) & (bz.real < Xb + margin)]
+    dist = np.minimum.reduce([np.abs(bz.real - alpha), np.abs(bz.real - Xb), np.abs(bz.imag - Yb)])
+    # b-zeros first: a known root that is also one (a mode vanishing on the pinned nodes) is
+    # represented by the b-zero, so that inside/outside is decided on the same number
+    cand = list(bz[(bz.real >= floor - 1e-9 * scale) | (dist <= 1e-3 * half)]) + kn
+    zj, _ = _cluster_points(np.array(cand, dtype=complex), 1e-8 * scale)
+    R, t = np.zeros((0, lr.m, lr.m), complex), np.zeros(0)
+    if zj.size:
+        eps = 1e-7 * scale * np.exp(0.25j * np.pi)
+        R = eps * lr.g(zj + eps)[1]
+        tj = np.trace(R, axis1=1, axis2=2)
+        t = np.round(tj.real)
+        keep = np.isfinite(tj) & (t != 0) & (np.abs(tj - t) < 0.1)
+        zj, R, t = zj[keep], R[keep], t[keep]
+        cz = zj.imag != 0
+        zj, R, t = (np.concatenate([zj, zj[cz].conj()]), np.concatenate([R, R[cz].conj()]),
+                    np.concatenate([t, t[cz]]))
+    inside_t = int(sum(tt for z, tt in zip(zj, t) if _inside([z], box)))
+
+    def evaluate(z):
+        if zj.size:  # a sample on a divided-out point: g_d is smooth there, sample next to it
+            close = np.min(np.abs(z[:, None] - zj[None, :]), axis=1) <= 1e-10 * scale
+            z = np.where(close, z + 1e-9j * scale, z)
+        ang, Y = lr.g(z)
+        if zj.size:
+            d = z[:, None] - zj[None, :]
+            Y = Y - np.tensordot(1.0 / d, R, axes=(1, 0))
+            ang = ang - np.sum(t[None, :] * np.angle(d), axis=1)
+        with np.errstate(over="ignore", invalid="ignore"):
+            speed = np.abs(np.trace(Y, axis1=1, axis2=2)) + np.sqrt(np.sum(np.abs(Y) ** 2, axis=(1, 2)))
+        speed = np.where(np.isfinite(speed), speed, np.inf)
+        with np.errstate(divide="ignore"):
+            h = np.where(speed > 0, (np.pi / 6) / speed, hmax)
+        return ang, np.clip(h, hmin, hmax)
+
+    corners = [complex(Xb, 0.0), complex(Xb, Yb), complex(alpha, Yb), complex(alpha, 0.0)]
+    total, npts = 0.0, 0
+    for a, bnd in zip(corners[:-1], corners[1:]):
+        length = abs(bnd - a)
+        u = (bnd - a) / length
+        ts = np.linspace(0.0, length, max(2, int(np.ceil(length / hmax))) + 1)
+        ph, hs = evaluate(a + ts * u)
+        npts += ts.size
+        while True:
+            dt = np.diff(ts)
+            dphi = _wrap(np.diff(ph))
+            # a step is safe from either end, but not where the safe step changes by more than
+            # a factor 3 across it (the phase speed varies on a shorter scale than the step)
+            reach = np.minimum(np.maximum(hs[:-1], hs[1:]), 3.0 * np.minimum(hs[:-1], hs[1:]))
+            far = dt > reach + 1e-12 * length
+            bad = far | (np.abs(dphi) > np.pi / 4)
+            if not bad.any():
+                total += float(dphi.sum())
+                break
+            if np.any(bad & (dt <= hmin)):
+                i = int(np.flatnonzero(bad & (dt <= hmin))[0])
+                raise ConvergenceError(
+                    f"count_roots_right_of: a characteristic root lies on or within rounding of the "
+                    f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
+                    {"alpha": alpha})
+            new = []
+            for i in np.flatnonzero(bad):
+                parts = int(min(np.ceil(dt[i] / reach[i]), 64)) if far[i] else 2
+                new.append(ts[i] + dt[i] * np.arange(1, parts) / parts)
+            new = np.concatenate(new)
+            npts += new.size
+            if npts > max_points:
+                raise ConvergenceError("count_roots_right_of: the contour needs too many points",
+                                       {"alpha": alpha, "points": npts})
+            nph, nhs = evaluate(a + new * u)
+            order = np.argsort(np.concatenate([ts, new]), kind="stable")
+            ts = np.concatenate([ts, new])[order]
+            ph = np.concatenate([ph, nph])[order]
+            hs = np.concatenate([hs, nhs])[order]
+    winding = total / np.pi
+    w = int(round(winding))
+    if abs(winding - w) > 0.05:
+        raise ConvergenceError(f"count_roots_right_of: non-integer winding {winding:.4f}",
+                               {"alpha": alpha, "winding": winding})
+    count = zeros_b + inside_t + w
+    if count < 0:
+        raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
+    _count.last_points = npts
+    return count
+
+
 def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
     """Argument-principle count of roots with ``Re lam > alpha`` (see count_roots_right_of).
 
-    ``known`` are points (e.g. roots already found) near which the contour is sampled
-    finely, at steps below half the distance to them.  ``normaliser`` is ``"diagonal"``,
-    ``"delay-free"`` or ``"auto"`` (delay-free up to VERIFY_MAX_N nodes).
+    The contour is the boundary of the box ``[alpha, X] x [-Y, Y]`` of :meth:`_Problem.box`
+    (only its upper half is walked: the phase is conjugate-symmetric).  ``known`` are roots
+    already found (:class:`Root` or complex), divided out of the determinant
+    (:class:`_Deflation`).  ``normaliser`` is ``"diagonal"``, ``"delay-free"`` or ``"auto"``
+    (delay-free up to VERIFY_MAX_N nodes).
     """
-    R = prob.bound(alpha)
-    if alpha >= R:
+    X, Y = prob.box(alpha)
+    if alpha >= X:
         return 0
     scale = prob.scale()
-    Rb = R * (1 + 1e-3) + 1e-9 * scale
-    hmax = Rb / 12.0
+    Xb = X + 1e-3 * (X - alpha) + 1e-9 * scale
+    Yb = max(Y * (1 + 1e-3) + 1e-9 * scale, 0.1 * (Xb - alpha))  # a flat box would graze real roots
+    half = (Xb - alpha) + 2 * Yb  # length of the walked path
+    hmax = half / 24.0
     hmin = 1e-9 * scale
+    box = (alpha, Xb, Yb)
+    if normaliser == "auto" and _LowRank.applies(prob):
+        normaliser = "low-rank"
+    if normaliser == "low-rank":
+        return _count_lowrank(prob, box, max_points, known)
     if normaliser == "auto":
         normaliser = "delay-free" if prob.n <= VERIFY_MAX_N else "diagonal"
-    norm = (_DelayFreeNormaliser(prob, alpha, Rb) if normaliser == "delay-free"
-            else _DiagonalNormaliser(prob, alpha, hmax, Rb))
-    zcount = norm.zero_count
+    norm = (_DelayFreeNormaliser(prob, box) if normaliser == "delay-free"
+            else _DiagonalNormaliser(prob, box, hmax))
+    defl = _Deflation(prob, known, box)
 
-    # Step control.  f = det Delta / N has f'/f = tr Y, Y = Delta^{-1} Delta' - N^{-1} N', and its
-    # phase moves along the contour at |Im tr Y|.  Hutchinson estimates of |tr Y| and ||Y||_F
-    # from four Rademacher probes (E z^H Y z = tr Y, E ||Y z||^2 = ||Y||_F^2); their sum bounds
-    # the phase speed both when a few roots are near (||Y||_F ~ 1/distance) and when many far
-    # ones add up (|tr Y|).  The step is kept below (pi/6) / speed, and a phase increment above
-    # pi/4 between two samples is bisected.
+    # Step control.  f = det Delta / (N prod (lam - r_j)) has f'/f = tr Y with
+    # Y = Delta^{-1} Delta' - N^{-1} N' - sum_j P_j / (lam - r_j), and its phase moves along the
+    # contour at |Im tr Y|.  Hutchinson estimates of |tr Y| and ||Y||_F from four Rademacher
+    # probes (E z^H Y z = tr Y, E ||Y z||^2 = ||Y||_F^2); their sum bounds the phase speed both
+    # when an unknown root is near (||Y||_F ~ 1/distance) and when many far ones add up
+    # (|tr Y|).  The step is kept below (pi/6) / speed, and a phase increment above pi/4
+    # between two samples is subdivided.
     rng = np.random.default_rng(99)
     probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
-    extra = np.asarray(known, dtype=complex).ravel()
-    extra = np.concatenate([extra, extra.conj()])
 
     def phase(lam):
         """Phase of f at lam (mod 2 pi) and a safe step from lam."""
@@ -757,70 +1156,79 @@ def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
             raise ConvergenceError(
                 f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
-        ph, _ = F.phase_logabs()
+        ph, _ = F.phase_logabs(prob.parity_cache)
         nph, nprobe = norm(lam, probes, F)
         with np.errstate(over="ignore", invalid="ignore"):  # huge near a root: a tiny step
-            Y = F.solve(prob.dmv(lam, probes)) - nprobe
-            fro = np.sqrt(np.mean(np.sum(np.abs(Y) ** 2, axis=0)))
-            tr = abs(np.mean(np.sum(probes.conj() * Y, axis=0)))
+            Ym = F.solve(prob.dmv(lam, probes)) - nprobe - defl.principal(lam, probes)
+            fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=0)))
+            tr = abs(np.mean(np.sum(probes.conj() * Ym, axis=0)))
         speed = fro + tr if np.isfinite(fro) else np.inf
         speed += norm.speed(lam, hmin)
-        if extra.size:
-            speed = max(speed, float(np.max(1.0 / np.maximum(np.abs(extra - lam), hmin))))
         h = (np.pi / 6) / speed if speed > 0 else hmax
-        return ph - nph, float(np.clip(h, hmin, hmax))
+        return ph - nph - defl.phase(lam), float(np.clip(h, hmin, hmax))
 
-    corners = [complex(Rb, 0.0), complex(Rb, Rb), complex(alpha, Rb), complex(alpha, 0.0)]
-    # a-priori cost: the number of samples the step rule will need, from 12 probes per edge
-    # (far to the left of the roots the box grows like e^{-alpha tau} and the phase winds
-    # with every unit of height, so a certificate can be out of reach; say so at once)
-    estimate = 0.0
+    corners = [complex(Xb, 0.0), complex(Xb, Yb), complex(alpha, Yb), complex(alpha, 0.0)]
+    # initial samples: a uniform grid of steps <= hmax on each edge; they also give the
+    # a-priori cost (far to the left of the roots the box grows like e^{-alpha tau} and the
+    # phase winds with every unit of height, so a certificate can be out of reach: say so at once)
+    edges = []
+    estimate, npts = 0.0, 0
+    cache = {}
     for a, b in zip(corners[:-1], corners[1:]):
-        hs = [phase(a + t * (b - a))[1] for t in (np.arange(12) + 0.5) / 12]
-        estimate += abs(b - a) * float(np.mean(1.0 / np.asarray(hs)))
+        length = abs(b - a)
+        m0 = max(2, int(np.ceil(length / hmax)))
+        ts = list(np.linspace(0.0, length, m0 + 1))
+        vals = []
+        for t in ts:
+            lam = a + t * (b - a) / length
+            key = (round(lam.real, 15), round(lam.imag, 15))
+            if key not in cache:
+                cache[key] = phase(lam)
+                npts += 1
+            vals.append(cache[key])
+        hs = np.array([v[1] for v in vals])
+        estimate += float(np.sum(np.diff(ts) * 0.5 * (1 / hs[:-1] + 1 / hs[1:])))
+        edges.append((a, (b - a) / length, ts, [v[0] for v in vals], list(hs)))
     if estimate > max_points:
         raise CertificateTooCostly(
             f"count_roots_right_of: the contour for alpha = {alpha:.6g} would need about {estimate:.3g} "
-            f"samples (box half-width {Rb:.3g}); more than max_points = {max_points}",
-            {"alpha": alpha, "estimate": estimate, "R": Rb})
-    total, npts = 0.0, 0
-    for a, b in zip(corners[:-1], corners[1:]):
-        length = abs(b - a)
-        u = (b - a) / length
-        ts, vals = [0.0], [phase(a)]
-        while ts[-1] < length:
-            ts.append(min(length, ts[-1] + vals[-1][1]))
-            vals.append(phase(a + ts[-1] * u))
-            if len(ts) > max_points:
-                raise ConvergenceError("count_roots_right_of: the contour needs too many points",
-                                       {"alpha": alpha, "points": len(ts)})
-        vals = [v[0] for v in vals]
-        npts += len(ts)
+            f"samples (box [{alpha:.3g}, {Xb:.3g}] x [-{Yb:.3g}, {Yb:.3g}]); more than max_points = {max_points}",
+            {"alpha": alpha, "estimate": estimate, "X": Xb, "Y": Yb})
+    total = 0.0
+    for a, u, ts, ph, hs in edges:
         i = 0
         while i < len(ts) - 1:
-            dphi = _wrap(vals[i + 1] - vals[i])
-            if abs(dphi) > np.pi / 4:
-                if ts[i + 1] - ts[i] <= hmin:
-                    raise ConvergenceError(
-                        f"count_roots_right_of: a characteristic root lies on or within rounding of the "
-                        f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
-                        {"alpha": alpha})
-                tm = 0.5 * (ts[i] + ts[i + 1])
-                ts.insert(i + 1, tm)
-                vals.insert(i + 1, phase(a + tm * u)[0])
-                npts += 1
-                if npts > max_points:
-                    raise ConvergenceError("count_roots_right_of: the contour needs too many points",
-                                           {"alpha": alpha, "points": npts})
+            dt = ts[i + 1] - ts[i]
+            dphi = _wrap(ph[i + 1] - ph[i])
+            reach = min(max(hs[i], hs[i + 1]), 3.0 * min(hs[i], hs[i + 1]))  # as in _count_lowrank
+            if dt <= reach + 1e-12 * ts[-1] and abs(dphi) <= np.pi / 4:
+                total += dphi
+                i += 1
                 continue
-            total += dphi
-            i += 1
+            if dt <= hmin:
+                raise ConvergenceError(
+                    f"count_roots_right_of: a characteristic root lies on or within rounding of the "
+                    f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
+                    {"alpha": alpha})
+            if dt > reach:  # step in from the end with the smaller step, in equal parts
+                part = dt / np.ceil(dt / reach)
+                tm = ts[i] + part if hs[i] <= hs[i + 1] else ts[i + 1] - part
+            else:  # the phase moved too much: bisect
+                tm = 0.5 * (ts[i] + ts[i + 1])
+            p, h = phase(a + tm * u)
+            ts.insert(i + 1, tm)
+            ph.insert(i + 1, p)
+            hs.insert(i + 1, h)
+            npts += 1
+            if npts > max_points:
+                raise ConvergenceError("count_roots_right_of: the contour needs too many points",
+                                       {"alpha": alpha, "points": npts})
     winding = total / np.pi  # conjugate symmetry: full contour = 2 x upper half
     w = int(round(winding))
     if abs(winding - w) > 0.05:
         raise ConvergenceError(f"count_roots_right_of: non-integer winding {winding:.4f}",
                                {"alpha": alpha, "winding": winding})
-    count = zcount + w
+    count = norm.zero_count + defl.inside + w
     if count < 0:
         raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
     _count.last_points = npts
@@ -835,12 +1243,15 @@ def _wrap(x):
 class _Search:
     """Collocation + Arnoldi exploration, polish and certification for one network."""
 
-    N0 = 16
+    N0 = 8
     NMAX = 256
 
     def __init__(self, prob):
         self.prob = prob
         self.scale = prob.scale()
+        # the generic certificate divides the polished roots out of the count (fewer samples),
+        # so it wants the roots next to the counting line polished; the low-rank one does not
+        self.polish_below = not _LowRank.applies(prob)
 
     # -- eigenvalue case: no delays
     def _no_delay_roots(self):
@@ -858,7 +1269,7 @@ class _Search:
             if roots is not None:
                 return _take(roots, k)
         N = self.N0 if p.n < _RII_MIN_N else 8
-        kk = min(max(2 * k + 6, 12), 60) if p.n < _RII_MIN_N else min(max(2 * k + 4, 6), 60)
+        kk = min(max(2 * k + 6, 8), 60) if p.n < _RII_MIN_N else min(max(2 * k + 4, 6), 60)
         while True:
             coll = Collocation(p, N)
             found = self._explore(coll, k, kk)
@@ -892,7 +1303,7 @@ class _Search:
             return ev, V[: self.prob.n, :], np.inf
         nev = min(nev, size - 2)
         op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
-        ncv = min(size, max(2 * nev + 1, 40 if self.prob.n < _RII_MIN_N else 20))
+        ncv = min(size, max(2 * nev + 1, 24 if self.prob.n < _RII_MIN_N else 20))
         rng = np.random.default_rng(2024)
         v0 = rng.standard_normal(size) + 0j
         try:
@@ -929,6 +1340,7 @@ class _Search:
         polished = []
         nroots, reals_below = 0, []
         kth_real = None
+        self._estimates = []
         for g in groups:
             if kth_real is not None and len(reals_below) >= 2:
                 break
@@ -937,6 +1349,14 @@ class _Search:
                 gersh = p.bound(est.real)
             if not abs(est) <= 1.5 * gersh + self.scale:
                 continue  # outside every Gershgorin region: a spurious collocation eigenvalue
+            if (kth_real is not None and not self.polish_below
+                    and est.real < kth_real - 1e-5 * self.scale * max(1.0, abs(est) / self.scale)):
+                # left of the k-th root: its estimate is enough to place the counting line
+                # (and, for the low-rank certificate, to divide it out of the count)
+                reals_below.append(est.real)
+                e = complex(est.real, 0.0) if abs(est.imag) <= 1e-6 * max(self.scale, abs(est)) else est
+                self._estimates.append(Root(e, np.nan, max(g["runs"].values()), 0, "collocation"))
+                continue
             if p.n >= _RII_MIN_N and getattr(self, "_shift_factor", None) is not None:
                 lam, res, its, conv, v = _polish_rii(p, g["est"], g["v"], self._shift_factor)
             else:
@@ -957,19 +1377,20 @@ class _Search:
             for lam, _r, _i, _m, est in polished[: max(k, 1)])
         self._last_coll = coll
         self._nev = nev
+        self._below = reals_below
         return roots, est_ok
 
     def _certify(self, out, roots, k):
         """Check with the argument principle that ``out`` are the rightmost roots."""
         for attempt in range(6):
-            alpha = _gap_alpha(out, roots, self.scale)
+            alpha = _gap_alpha(out, roots, self.scale, self._below)
             expected = sum(r.multiplicity for r in roots if r.value.real > alpha)
-            counted = _count(self.prob, alpha, known=[r.value for r in roots])
+            counted = _count(self.prob, alpha, known=roots + self._estimates)
             if counted == expected:
                 return [r for r in out]
             # missed roots: explore more shifts up the imaginary axis and more eigenvalues
             coll = self._last_coll
-            R = self.prob.bound(alpha)
+            R = self.prob.box(alpha)[1]
             ms = 4 * (attempt + 1)
             shifts = [complex(max(alpha, 0.0) + 1e-3 * self.scale, R * (j + 1) / ms) for j in range(ms)]
             nev = min(self._nev * 2, 200)
@@ -983,10 +1404,12 @@ class _Search:
             {"alpha": alpha, "counted": counted, "found": expected})
 
 
-def _gap_alpha(out, roots, scale):
-    """A vertical line just left of the returned roots, in the middle of the gap to the next root."""
+def _gap_alpha(out, roots, scale, below=()):
+    """A vertical line just left of the returned roots, in the middle of the gap to the next root
+    (from ``roots`` and the real parts ``below`` of estimates of the next ones)."""
     last = min(r.value.real for r in out)
-    below = sorted({r.value.real for r in roots if r.value.real < last - 1e-9 * scale}, reverse=True)
+    below = sorted({r.value.real for r in roots if r.value.real < last - 1e-9 * scale}
+                   | {float(b) for b in below if b < last - 1e-9 * scale}, reverse=True)
     gap = (last - below[0]) if below else 0.2 * scale
     return last - min(0.5 * gap, 0.1 * scale)
 
