@@ -846,9 +846,13 @@ class _Deflation:
             if bases is None:
                 continue
             V, W = bases
-            S = W.conj().T @ prob.dmv(lam, V)
-            if not np.all(np.isfinite(S)) or np.linalg.cond(S) > 1e8:
+            dV = prob.dmv(lam, V)
+            S = W.conj().T @ dV
+            if not np.all(np.isfinite(S)):
                 continue
+            smin = np.linalg.svd(S, compute_uv=False)[-1]
+            if smin <= 1e-6 * np.linalg.norm(dV):
+                continue  # W^H Delta' V (nearly) singular: a Jordan chain, no simple pole to remove
             U = np.linalg.solve(S, prob.dmv_H(lam, W).conj().T)  # S^{-1} W^H Delta'(lam)
             for VV, UU, rt in ([(V, U, lam)] if lam.imag == 0 else [(V, U, lam), (V.conj(), U.conj(), lam.conjugate())]):
                 V_all.append(VV)

@@ -178,17 +178,108 @@ def test_collocation_newton_and_refine_agree():
             assert abs(z70 - z) <= mp.mpf(10) ** -48 * max(1, abs(z70))
 
 
-def test_count_against_closed_form_counts():
+@pytest.mark.parametrize("normaliser", ["auto", "low-rank", "delay-free", "diagonal"])
+def test_count_against_closed_form_counts(normaliser):
+    # each of the three certificates (low-rank determinant lemma, delay-free and decoupled
+    # normalisers) against Lambert-W counts; "auto" is what count_roots_right_of uses
+    from pinsym.spectrum import _count
+
+    def count(net, alpha):
+        return _count(_Problem(net), alpha, normaliser=normaliser)
+
     c, tau = 1.0, 1.0
     net = ps.PinnedNetwork([[0.0]], pinned=[0], c=c, tau_p=tau)
     ref = oracles.single_node(c, tau, range(-40, 41))
     for alpha in [0.5, -0.1, -0.5, -2.2, -3.0, -3.5]:
-        assert ps.count_roots_right_of(net, alpha) == int(np.sum(ref.real > alpha))
+        assert count(net, alpha) == int(np.sum(ref.real > alpha))
     G = nx.cycle_graph(12)
     net = ps.PinnedNetwork.from_graph(G, pinned=[0, 6], c=2.0, tau_r=0.4, tau_p=0.4)
     ref = oracles.regular_equal_delays(net.A, 2.0, net.pinned_mask, 2.0, 0.4, branches=range(-30, 31))
     for alpha in [0.0, -0.2, -1.0, -2.5]:
-        assert ps.count_roots_right_of(net, alpha) == int(np.sum(ref.real > alpha))
+        assert count(net, alpha) == int(np.sum(ref.real > alpha))
+    # all pinned, tau_r = 0 (the low-rank form with m = n): -theta + W_k(-c tau e^{theta tau}) / tau
+    G = nx.path_graph(5)
+    net = ps.PinnedNetwork.from_graph(G, pinned=range(5), c=1.3, tau_p=0.8)
+    ref = oracles.all_pinned_no_transmission(net.L, 1.3, 0.8, branches=range(-40, 41))
+    for alpha in [0.0, -0.7, -2.0]:
+        assert count(net, alpha) == int(np.sum(ref.real > alpha))
+
+
+def test_count_with_five_fold_roots():
+    # A perfect matching on 10 nodes, all pinned, two unequal delays: every root of the
+    # 2-node network is a root of multiplicity 5 here (five identical decoupled blocks).  A
+    # contour walk that aliases one 2 pi of a five-fold cluster gave 58 instead of 60 here
+    # once; the 2-node counts come from the decoupled normaliser (no low-rank form involved).
+    from pinsym.spectrum import _count
+
+    kw = dict(c=1.0777365673588928, tau_r=1.2512093374271798, tau_p=1.7982095667018891)
+    G = nx.Graph([(2 * i, 2 * i + 1) for i in range(5)])
+    net = ps.PinnedNetwork.from_graph(G, pinned=range(10), **kw)
+    two = ps.PinnedNetwork.from_graph(nx.Graph([(0, 1)]), pinned=[0, 1], **kw)
+    for alpha in [-1.1166167696844969, -0.3, 0.0]:
+        ref = 5 * _count(_Problem(two), alpha, normaliser="diagonal")
+        for nm in ["low-rank", "delay-free"]:
+            assert _count(_Problem(net), alpha, normaliser=nm) == ref
+
+
+@settings(max_examples=30, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(2, 9), p=st.floats(0.2, 0.9), seed=st.integers(0, 10_000), regular=st.booleans(),
+       c=st.floats(0.1, 4.0), tau_r=st.floats(0.0, 1.5), tau_p=st.floats(0.0, 2.0), alpha=st.floats(-2.0, 0.3))
+def test_low_rank_count_agrees_with_the_delay_free_normaliser(n, p, seed, regular, c, tau_r, tau_p, alpha):
+    # the low-rank certificate applies to tau_r = 0 (any undirected graph) and to regular
+    # undirected graphs; the delay-free normaliser is a different function on the same contour
+    from pinsym.spectrum import _count
+
+    if regular:
+        G = nx.cycle_graph(n + 1)
+    else:
+        G, tau_r = nx.gnp_random_graph(n, p, seed=seed), 0.0
+    rng = np.random.default_rng(seed)
+    pinned = sorted(rng.choice(G.number_of_nodes(), int(rng.integers(1, G.number_of_nodes() + 1)), replace=False))
+    net = ps.PinnedNetwork.from_graph(G, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p)
+    prob = _Problem(net)
+    try:
+        ref = _count(prob, alpha, normaliser="delay-free")
+    except ps.ConvergenceError:
+        return  # a root on (or within rounding of) the line: no reference
+    assert _count(_Problem(net), alpha, normaliser="low-rank") == ref
+
+
+def test_root_box_contains_the_closed_form_roots():
+    # every root with Re >= alpha lies in [alpha, X] x [-Y, Y] (pinsym.spectrum._Problem.box)
+    cases = []
+    G = nx.cycle_graph(12)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 6], c=2.0, tau_r=0.4, tau_p=0.4)
+    cases.append((net, oracles.regular_equal_delays(net.A, 2.0, net.pinned_mask, 2.0, 0.4, branches=range(-30, 31))))
+    net = ps.PinnedNetwork.from_graph(nx.path_graph(5), pinned=range(5), c=1.3, tau_p=0.8)
+    cases.append((net, oracles.all_pinned_no_transmission(net.L, 1.3, 0.8, branches=range(-40, 41))))
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=3.0, tau_p=1.0)
+    cases.append((net, oracles.single_node(3.0, 1.0, range(-40, 41))))
+    D = nx.DiGraph([(0, 1), (1, 2), (2, 0), (0, 3), (3, 1)])  # directed: no symmetric shortcut
+    net = ps.PinnedNetwork.from_graph(D, pinned=[0], c=1.0, tau_r=0.3, tau_p=0.3)
+    cases.append((net, values(ps.rightmost_roots(net, 30))))
+    for net, roots in cases:
+        prob = _Problem(net)
+        for alpha in [0.0, -0.5, -1.5, -3.0]:
+            X, Y = prob.box(alpha)
+            right = roots[roots.real >= alpha]
+            assert np.all(right.real <= X * (1 + 1e-12) + 1e-12) and np.all(np.abs(right.imag) <= Y * (1 + 1e-12) + 1e-12)
+            assert X <= prob.bound(alpha) and Y <= prob.bound(alpha)
+
+
+def test_known_roots_divided_out_leave_the_count_unchanged():
+    # dividing known roots out of det Delta is exact bookkeeping, also with wrong "roots"
+    from pinsym.spectrum import _count
+
+    G, _ = ps.connected_gnp(40, 0.1, seed=3)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 5, 9], c=0.8, tau_r=0.2, tau_p=0.3)
+    prob = _Problem(net)
+    roots = ps.rightmost_roots(net, 6)
+    alpha = 0.5 * (roots[0].value.real + roots[-1].value.real)
+    ref = _count(prob, alpha)
+    assert ref == sum(r.multiplicity for r in roots if r.value.real > alpha)
+    for known in [roots, roots[:1], [roots[0].value + 0.05, -0.3 + 0.2j, -0.3 - 0.2j]]:
+        assert _count(_Problem(net), alpha, known=known) == ref
 
 
 def test_unstable_network():
