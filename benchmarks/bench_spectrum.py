@@ -4,7 +4,7 @@ Cases (issue "Foundation"): a ring of 100 nodes with every 10th pinned; the pape
 (n = 100, p = 0.03, connected instance, 30 pinned, c = 0.1, tau_r = tau_p = 0.1); E-R n = 1000;
 sparse E-R n = 10^4 (largest connected component of G(n, 3.4/(n-1)), 30 % pinned).
 
-Columns: median wall time of ``dominant_root`` (certified where ``n <= VERIFY_MAX_N``) and of
+Columns: median wall time (and CPU time of the process, less sensitive to a loaded machine) of ``dominant_root`` (certified where ``n <= VERIFY_MAX_N``) and of
 ``count_roots_right_of(net, 0)``; peak resident memory of a fresh process running the case;
 the error of the double-precision root against ``refine(dps=40)`` (n <= 100: the mpmath
 refinement costs O(n^3) multiprecision operations) and its backward error; and the baseline: a
@@ -55,18 +55,20 @@ def run_case(case, repeats):
 
     net = build(case)
     out = {"case": case, "n": net.n, "certified": net.n <= VERIFY_MAX_N}
-    times = []
+    times, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = ps.dominant_root(net)
         times.append(time.perf_counter() - t0)
-    out["dominant_s"] = statistics.median(times)
-    times = []
+        cpu.append(time.process_time() - c0)
+    out["dominant_s"], out["dominant_cpu_s"] = statistics.median(times), statistics.median(cpu)
+    times, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r0 = ps.dominant_root(net, verify=False)
         times.append(time.perf_counter() - t0)
-    out["search_s"] = statistics.median(times)
+        cpu.append(time.process_time() - c0)
+    out["search_s"], out["search_cpu_s"] = statistics.median(times), statistics.median(cpu)
     out["search_agrees"] = bool(abs(r0.value - ps.dominant_root(net).value) <= 1e-12 * max(1, abs(r0.value)))
     out["root"] = [r.value.real, r.value.imag]
     out["backward_error"] = r.residual
@@ -81,13 +83,14 @@ def run_case(case, repeats):
         with mp.workdps(40):
             z = ps.refine(net, r, dps=40)
             out["refine_error"] = float(abs(z - mp.mpc(r.value)) / max(1, abs(z)))
-        bt = []
+        bt, bc = [], []
         for _ in range(max(1, repeats // 5)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             M = Collocation(_Problem(net), 8).dense_matrix()
             ev = np.linalg.eigvals(M)
             bt.append(time.perf_counter() - t0)
-        out["baseline_s"] = statistics.median(bt)
+            bc.append(time.process_time() - c0)
+        out["baseline_s"], out["baseline_cpu_s"] = statistics.median(bt), statistics.median(bc)
         out["baseline_root_error"] = float(np.min(np.abs(ev - r.value)))
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return out
@@ -112,17 +115,20 @@ def main():
     def f(x, fmt):
         return "—" if x is None else format(x, fmt)
 
-    print("| case | n | dominant_root median | certified | search only (verify=False) | count_roots_right_of(0) | "
-          "peak RSS | error vs refine | backward error | dense N=8 baseline | ratio (certified / search) |")
+    print("| case | n | dominant_root median (CPU) | certified | search only (verify=False) | count_roots_right_of(0) | "
+          "peak RSS | error vs refine | backward error | dense N=8 baseline (CPU) | ratio certified / search (CPU) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        ratio = (f"{r['baseline_s'] / r['dominant_s']:.0f}x / {r['baseline_s'] / r['search_s']:.0f}x"
+        ratio = (f"{r['baseline_s'] / r['dominant_s']:.0f}x / {r['baseline_s'] / r['search_s']:.0f}x "
+                 f"({r['baseline_cpu_s'] / r['dominant_cpu_s']:.0f}x / {r['baseline_cpu_s'] / r['search_cpu_s']:.0f}x)"
                  if "baseline_s" in r else None)
-        print(f"| {r['case']} | {r['n']} | {r['dominant_s'] * 1e3:.1f} ms | {'yes' if r['certified'] else 'no'} | "
+        print(f"| {r['case']} | {r['n']} | {r['dominant_s'] * 1e3:.1f} ms ({r['dominant_cpu_s'] * 1e3:.1f} ms) | "
+              f"{'yes' if r['certified'] else 'no'} | "
               f"{r['search_s'] * 1e3:.1f} ms{'' if r['search_agrees'] else ' (differs!)'} | "
               f"{f(r.get('count_s', None) and r['count_s'] * 1e3, '.1f')} ms | {r['peak_rss_mb']:.0f} MB | "
               f"{f(r.get('refine_error'), '.1e')} | {r['backward_error']:.1e} | "
-              f"{f(r.get('baseline_s', None) and r['baseline_s'] * 1e3, '.0f')} ms | {f(ratio, 's')} |")
+              f"{f(r.get('baseline_s', None) and r['baseline_s'] * 1e3, '.0f')} ms "
+              f"({f(r.get('baseline_cpu_s', None) and r['baseline_cpu_s'] * 1e3, '.0f')} ms) | {f(ratio, 's')} |")
     for r in rows:
         print(f"{r['case']}: dominant root {complex(*r['root']):.15g}" +
               (f", baseline (N=8) nearest eigenvalue error {r['baseline_root_error']:.1e}" if "baseline_root_error" in r else ""))

@@ -125,8 +125,11 @@ class Collocation:
                 e[name] = row[0] - row[1:] @ Md0
                 # h = row[1:] @ M  ->  M^T h = row[1:]
                 h[name] = sla.lu_solve(lu, row[1:].astype(complex), trans=1, check_finite=False)
+            # the N x N core is small: apply its inverse (one matrix product per application
+            # instead of a LAPACK call on N x n)
+            core_inv = sla.lu_solve(lu, np.eye(N, dtype=complex), check_finite=False)
         else:
-            lu = Md0 = None
+            lu = Md0 = core_inv = None
         S = p.factor(sigma, er=e["r"], ep=e["p"])
         cd = p.c * p.d
         A = p.A
@@ -143,7 +146,9 @@ class Collocation:
             u0 = -S.solve(rhs)
             if not N:
                 return u0
-            U = sla.lu_solve(lu, W, check_finite=False) - np.outer(Md0, u0)
-            return np.concatenate([u0, U.ravel()])
+            out = np.empty(n * (N + 1), dtype=complex)
+            out[:n] = u0
+            out[n:] = (core_inv @ W - Md0[:, None] * u0[None, :]).ravel()
+            return out
 
         return apply, S

@@ -672,6 +672,36 @@ def _scalar_zeros(kk, c, tp, alpha_low, im_max=np.inf):
     return np.array(out, dtype=complex)
 
 
+def _scalar_zeros_many(kk, cs, tp, alpha_low, im_max):
+    """:func:`_scalar_zeros` for many ``c`` at once (vectorised over the Lambert W branches):
+    the zeros and, for each, the index of its ``c``."""
+    from scipy.special import lambertw
+
+    cs = np.asarray(cs, dtype=float)
+    idx = np.arange(cs.size)
+    flat = (cs == 0.0) | (tp * (abs(kk) + np.abs(cs)) <= 1e-12)
+    zs, ids = [(-(kk + cs[flat])).astype(complex)], [idx[flat]]
+    keep = zs[0].real > alpha_low
+    zs[0], ids[0] = zs[0][keep], ids[0][keep]
+    arg = -cs[~flat] * tp * np.exp(kk * tp)
+    live = idx[~flat]
+    j = 0
+    while live.size:
+        a = arg[np.searchsorted(idx[~flat], live)]
+        for b in ([0] if j == 0 else [j, -j]):
+            z = -kk + lambertw(a, b) / tp
+            ok = (z.real > alpha_low) & (np.abs(z.imag) <= im_max)
+            zs.append(z[ok])
+            ids.append(live[ok])
+        j += 1
+        if j >= 2:
+            # |W_j| >= (2|j| - 2) pi: Re W_j <= log|arg| - log((2j - 2) pi), |Im W_j| >= (2j - 2) pi
+            done = ((-kk + (np.log(np.abs(a)) - np.log((2 * j - 2) * np.pi)) / tp < alpha_low)
+                    | ((2 * j - 2) * np.pi / tp > im_max))
+            live = live[~done]
+    return np.concatenate(zs), np.concatenate(ids)
+
+
 def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
     """Zeros (repeated by multiplicity) of ``prod_i delta_i`` with ``Re > alpha_low`` and
     ``|Im| <= im_max``."""
@@ -927,12 +957,8 @@ class _LowRank:
         if self.kind == "laplacian":
             z, mu = (-vals).astype(complex), mult
         else:
-            z, mu = [], []
-            for a, m in zip(vals, mult):
-                zs = _scalar_zeros(self.kk, -float(a), self.prob.tau_r, alpha - margin, Yb + margin)
-                z.extend(zs)
-                mu.extend([m] * zs.size)
-            z, mu = np.array(z, dtype=complex), np.array(mu, dtype=int)
+            z, idx = _scalar_zeros_many(self.kk, -vals, self.prob.tau_r, alpha - margin, Yb + margin)
+            mu = mult[idx]
         sel = (z.real > alpha - margin) & (np.abs(z.imag) < Yb + margin)
         return z[sel], mu[sel]
 
@@ -1273,7 +1299,7 @@ class _Search:
             if roots is not None:
                 return _take(roots, k)
         N = self.N0 if p.n < _RII_MIN_N else 8
-        kk = min(max(2 * k + 6, 8), 60) if p.n < _RII_MIN_N else min(max(2 * k + 4, 6), 60)
+        kk = min(max(2 * k + 6, 8), 60)  # estimates of the next roots also speed up the certificate
         while True:
             coll = Collocation(p, N)
             found = self._explore(coll, k, kk)
@@ -1307,11 +1333,13 @@ class _Search:
             return ev, V[: self.prob.n, :], np.inf
         nev = min(nev, size - 2)
         op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
-        ncv = min(size, max(2 * nev + 1, 24 if self.prob.n < _RII_MIN_N else 20))
+        ncv = min(size, max(2 * nev + 1, 20))
         rng = np.random.default_rng(2024)
         v0 = rng.standard_normal(size) + 0j
         try:
-            nu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=1e-12, maxiter=2000)
+            # tol bounds |d nu| / |nu|, i.e. |d lam| <= tol |lam - sigma|: far below what the
+            # polish and the 1e-6 convergence test need
+            nu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=1e-10, maxiter=2000)
         except spla.ArpackNoConvergence as exc:
             nu, V = exc.eigenvalues, exc.eigenvectors
             if nu.size == 0:
@@ -1346,7 +1374,7 @@ class _Search:
         kth_real = None
         self._estimates = []
         for g in groups:
-            if kth_real is not None and len(reals_below) >= 2:
+            if kth_real is not None and len(reals_below) >= 2 and self.polish_below:
                 break
             est = g["est"]
             with np.errstate(over="ignore"):
