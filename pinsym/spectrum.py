@@ -16,9 +16,16 @@ steps that check one another:
    The number ``N`` of collocation intervals is doubled until the polished roots
    agree with their collocation estimates (the convergence test).
 3. **Certificate.**  The argument principle counts the roots with ``Re lam > alpha``
-   in the a-priori box ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``
-   (Gershgorin); the count must equal the number of roots found there, so no root
-   to the right of the reported ones can have been missed.
+   in an a-priori box ``[alpha, X] x [-Y, Y]`` (from the numerical range of the
+   characteristic equation, capped by Gershgorin's
+   ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``); the count
+   must equal the number of roots found there, so no root to the right of the reported
+   ones can have been missed.  The phase of ``det Delta`` is normalised so that it varies
+   slowly: for a symmetric ``A`` with ``tau_r = 0`` or equal degrees, by the matrix
+   determinant lemma (``det Delta = prod_i b_i(lam) det(I_m + ...)``, an ``m x m``
+   determinant for ``m`` pinned nodes, with the zeros of the ``b_i`` in closed form);
+   otherwise by the same network without delays, or by the decoupled nodes (Lambert W).
+   Roots already found are divided out exactly.
 
 Examples
 --------
@@ -188,11 +195,15 @@ def dominant_root(net, *, verify=None):
 def count_roots_right_of(net, alpha=0.0):
     """Number of characteristic roots with ``Re lam > alpha``, with multiplicity.
 
-    The argument principle on the box ``[alpha, R] x [-R, R]`` with ``R`` from
-    :func:`root_bound`, applied to ``det Delta(lam) / prod_i delta_i(lam)`` where
-    ``delta_i(lam) = lam + L_ii + c d_i e^{-lam tau_p}`` are the decoupled nodes (their
-    zeros are known in closed form through the Lambert W function), so the phase to
-    track varies slowly.  The phase is sampled adaptively (steps of less than pi/4).
+    The argument principle on a box ``[alpha, X] x [-Y, Y]`` that contains every root with
+    ``Re lam >= alpha`` (a numerical-range bound, inside the Gershgorin radius of
+    :func:`root_bound`), applied to ``det Delta`` divided by a normaliser with known zeros so
+    that the phase to track varies slowly: the low-rank factor ``prod_i b_i`` when ``A`` is
+    symmetric and ``tau_r = 0`` or all degrees are equal (then each sample is an ``m x m``
+    determinant, ``m`` = number of pinned nodes <= 64), else the network without delays
+    (``n <= VERIFY_MAX_N``) or the decoupled nodes ``lam + L_ii + c d_i e^{-lam tau_p}``
+    (Lambert W zeros).  The phase is sampled adaptively: steps below ``(pi/6)`` over an
+    estimate of the phase speed, and phase increments below ``pi/4``.
 
     Raises
     ------
@@ -1073,7 +1084,12 @@ def _count_lowrank(prob, box, max_points, known=()):
                     np.concatenate([t, t[cz]]))
     inside_t = int(sum(tt for z, tt in zip(zj, t) if _inside([z], box)))
 
+    chunk = max(1, int(4e6 // (max(lr.m, 1) * prob.n)))  # bounded memory per batch
+
     def evaluate(z):
+        if z.size > chunk:
+            parts = [evaluate(z[i:i + chunk]) for i in range(0, z.size, chunk)]
+            return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
         if zj.size:  # a sample on a divided-out point: g_d is smooth there, sample next to it
             close = np.min(np.abs(z[:, None] - zj[None, :]), axis=1) <= 1e-10 * scale
             z = np.where(close, z + 1e-9j * scale, z)
@@ -1089,50 +1105,8 @@ def _count_lowrank(prob, box, max_points, known=()):
             h = np.where(speed > 0, (np.pi / 6) / speed, hmax)
         return ang, np.clip(h, hmin, hmax)
 
-    corners = [complex(Xb, 0.0), complex(Xb, Yb), complex(alpha, Yb), complex(alpha, 0.0)]
-    total, npts = 0.0, 0
-    for a, bnd in zip(corners[:-1], corners[1:]):
-        length = abs(bnd - a)
-        u = (bnd - a) / length
-        ts = np.linspace(0.0, length, max(2, int(np.ceil(length / hmax))) + 1)
-        ph, hs = evaluate(a + ts * u)
-        npts += ts.size
-        while True:
-            dt = np.diff(ts)
-            dphi = _wrap(np.diff(ph))
-            # a step is safe from either end, but not where the safe step changes by more than
-            # a factor 3 across it (the phase speed varies on a shorter scale than the step)
-            reach = np.minimum(np.maximum(hs[:-1], hs[1:]), 3.0 * np.minimum(hs[:-1], hs[1:]))
-            far = dt > reach + 1e-12 * length
-            bad = far | (np.abs(dphi) > np.pi / 4)
-            if not bad.any():
-                total += float(dphi.sum())
-                break
-            if np.any(bad & (dt <= hmin)):
-                i = int(np.flatnonzero(bad & (dt <= hmin))[0])
-                raise ConvergenceError(
-                    f"count_roots_right_of: a characteristic root lies on or within rounding of the "
-                    f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
-                    {"alpha": alpha})
-            new = []
-            for i in np.flatnonzero(bad):
-                parts = int(min(np.ceil(dt[i] / reach[i]), 64)) if far[i] else 2
-                new.append(ts[i] + dt[i] * np.arange(1, parts) / parts)
-            new = np.concatenate(new)
-            npts += new.size
-            if npts > max_points:
-                raise ConvergenceError("count_roots_right_of: the contour needs too many points",
-                                       {"alpha": alpha, "points": npts})
-            nph, nhs = evaluate(a + new * u)
-            order = np.argsort(np.concatenate([ts, new]), kind="stable")
-            ts = np.concatenate([ts, new])[order]
-            ph = np.concatenate([ph, nph])[order]
-            hs = np.concatenate([hs, nhs])[order]
-    winding = total / np.pi
-    w = int(round(winding))
-    if abs(winding - w) > 0.05:
-        raise ConvergenceError(f"count_roots_right_of: non-integer winding {winding:.4f}",
-                               {"alpha": alpha, "winding": winding})
+    # samples cost O(n m^2) here, not a factorisation: allow more of them
+    w, npts = _winding(evaluate, box, hmax, hmin, 20 * max_points)
     count = zeros_b + inside_t + w
     if count < 0:
         raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
@@ -1195,74 +1169,98 @@ def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
         speed = fro + tr if np.isfinite(fro) else np.inf
         speed += norm.speed(lam, hmin)
         h = (np.pi / 6) / speed if speed > 0 else hmax
-        return ph - nph - defl.phase(lam), float(np.clip(h, hmin, hmax))
+        return ph - nph - defl.phase(complex(lam)), float(np.clip(h, hmin, hmax))
 
+    def evaluate(z):
+        out = [phase(lam) for lam in z]
+        return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+    w, npts = _winding(evaluate, box, hmax, hmin, max_points, batch=False)
+    count = norm.zero_count + defl.inside + w
+    if count < 0:
+        raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
+    _count.last_points = npts
+    return count
+
+
+def _winding(evaluate, box, hmax, hmin, max_points, batch=True):
+    """Winding number of a conjugate-symmetric function around the box ``(alpha, X, Y)``.
+
+    ``evaluate(z)`` returns, for an array of points, the phase (mod 2 pi) and a safe step.
+    The upper half of the boundary, ``X -> X + iY -> alpha + iY -> alpha``, is sampled on a
+    uniform grid of steps <= ``hmax``, then refined until on every interval the step is
+    within reach from either end (the smaller end step, at most tripled) and the phase moves
+    by less than pi/4: with ``batch``, in rounds that evaluate all their new points in one
+    call (cheap vectorised samples); otherwise one point at a time, each placed with the
+    latest step information (samples that cost a factorisation each).  The
+    uniform grid also gives the a-priori cost: far to the left of the roots the box grows like
+    ``e^{-alpha tau}`` and the phase winds with every unit of height, so a certificate can be
+    out of reach; :class:`CertificateTooCostly` says so at once.  Returns
+    ``(winding, samples)``."""
+    alpha, Xb, Yb = box
     corners = [complex(Xb, 0.0), complex(Xb, Yb), complex(alpha, Yb), complex(alpha, 0.0)]
-    # initial samples: a uniform grid of steps <= hmax on each edge; they also give the
-    # a-priori cost (far to the left of the roots the box grows like e^{-alpha tau} and the
-    # phase winds with every unit of height, so a certificate can be out of reach: say so at once)
-    edges = []
-    estimate, npts = 0.0, 0
-    cache = {}
+    edges, estimate, npts = [], 0.0, 0
     for a, b in zip(corners[:-1], corners[1:]):
         length = abs(b - a)
-        m0 = max(2, int(np.ceil(length / hmax)))
-        ts = list(np.linspace(0.0, length, m0 + 1))
-        vals = []
-        for t in ts:
-            lam = a + t * (b - a) / length
-            key = (round(lam.real, 15), round(lam.imag, 15))
-            if key not in cache:
-                cache[key] = phase(lam)
-                npts += 1
-            vals.append(cache[key])
-        hs = np.array([v[1] for v in vals])
-        estimate += float(np.sum(np.diff(ts) * 0.5 * (1 / hs[:-1] + 1 / hs[1:])))
-        edges.append((a, (b - a) / length, ts, [v[0] for v in vals], list(hs)))
+        u = (b - a) / length
+        ts = np.linspace(0.0, length, max(2, int(np.ceil(length / hmax))) + 1)
+        ph, hs = evaluate(a + ts * u)
+        npts += ts.size
+        # (the larger end step of each interval: a singular point next to one grid point costs
+        # only O(log) refinements, a phase that winds all along the edge costs length / step)
+        estimate += float(np.sum(np.diff(ts) / np.maximum(hs[:-1], hs[1:])))
+        edges.append([a, u, length, ts, ph, hs])
     if estimate > max_points:
         raise CertificateTooCostly(
             f"count_roots_right_of: the contour for alpha = {alpha:.6g} would need about {estimate:.3g} "
             f"samples (box [{alpha:.3g}, {Xb:.3g}] x [-{Yb:.3g}, {Yb:.3g}]); more than max_points = {max_points}",
             {"alpha": alpha, "estimate": estimate, "X": Xb, "Y": Yb})
     total = 0.0
-    for a, u, ts, ph, hs in edges:
-        i = 0
-        while i < len(ts) - 1:
-            dt = ts[i + 1] - ts[i]
-            dphi = _wrap(ph[i + 1] - ph[i])
-            reach = min(max(hs[i], hs[i + 1]), 3.0 * min(hs[i], hs[i + 1]))  # as in _count_lowrank
-            if dt <= reach + 1e-12 * ts[-1] and abs(dphi) <= np.pi / 4:
-                total += dphi
-                i += 1
-                continue
-            if dt <= hmin:
+    for a, u, length, ts, ph, hs in edges:
+        while True:
+            dt = np.diff(ts)
+            dphi = _wrap(np.diff(ph))
+            # a step is safe from either end, but not where the safe step changes by more than
+            # a factor 3 across it (the phase speed varies on a shorter scale than the step)
+            reach = np.minimum(np.maximum(hs[:-1], hs[1:]), 3.0 * np.minimum(hs[:-1], hs[1:]))
+            far = dt > reach + 1e-12 * length
+            bad = far | (np.abs(dphi) > np.pi / 4)
+            if not bad.any():
+                total += float(dphi.sum())
+                break
+            stuck = bad & (dt <= hmin)
+            if np.any(stuck):
+                i = int(np.flatnonzero(stuck)[0])
                 raise ConvergenceError(
                     f"count_roots_right_of: a characteristic root lies on or within rounding of the "
                     f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
                     {"alpha": alpha})
-            if dt > reach:  # step in from the end with the smaller step, in equal parts
-                part = dt / np.ceil(dt / reach)
-                tm = ts[i] + part if hs[i] <= hs[i + 1] else ts[i + 1] - part
-            else:  # the phase moved too much: bisect
-                tm = 0.5 * (ts[i] + ts[i + 1])
-            p, h = phase(a + tm * u)
-            ts.insert(i + 1, tm)
-            ph.insert(i + 1, p)
-            hs.insert(i + 1, h)
-            npts += 1
+            new = []
+            for i in np.flatnonzero(bad)[: None if batch else 1]:
+                if far[i] and batch:  # in equal parts of at most the reach
+                    parts = int(min(np.ceil(dt[i] / reach[i]), 64))
+                    new.append(ts[i] + dt[i] * np.arange(1, parts) / parts)
+                elif far[i]:  # one step in from the end with the smaller step, which is then re-measured
+                    part = dt[i] / np.ceil(dt[i] / reach[i])
+                    new.append([ts[i] + part if hs[i] <= hs[i + 1] else ts[i + 1] - part])
+                else:  # the phase moved too much: bisect
+                    new.append([ts[i] + 0.5 * dt[i]])
+            new = np.concatenate(new)
+            npts += new.size
             if npts > max_points:
                 raise ConvergenceError("count_roots_right_of: the contour needs too many points",
                                        {"alpha": alpha, "points": npts})
+            nph, nhs = evaluate(a + new * u)
+            order = np.argsort(np.concatenate([ts, new]), kind="stable")
+            ts = np.concatenate([ts, new])[order]
+            ph = np.concatenate([ph, nph])[order]
+            hs = np.concatenate([hs, nhs])[order]
     winding = total / np.pi  # conjugate symmetry: full contour = 2 x upper half
     w = int(round(winding))
     if abs(winding - w) > 0.05:
         raise ConvergenceError(f"count_roots_right_of: non-integer winding {winding:.4f}",
                                {"alpha": alpha, "winding": winding})
-    count = norm.zero_count + defl.inside + w
-    if count < 0:
-        raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
-    _count.last_points = npts
-    return count
+    return w, npts
 
 
 def _wrap(x):
