@@ -47,6 +47,7 @@ import scipy.sparse.linalg as spla
 from .errors import ConvergenceError, ParameterError
 from .model import PinnedNetwork
 from .spectrum import count_roots_right_of, dominant_root, root_bound
+from .sweeps import map_tasks
 
 __all__ = ["PARAMETERS", "Crossing", "DelayMargin", "StabilityBoundary", "solve_crossing",
            "delay_margin", "stability_boundary"]
@@ -110,7 +111,8 @@ class Crossing:
 
 @dataclass(frozen=True)
 class DelayMargin:
-    """Result of :func:`delay_margin`.
+    """An exact delay margin: the result of :func:`delay_margin` (march + Newton) and of
+    :func:`pinsym.margins.exact_delay_margin` (frequency sweep + root counts).
 
     Attributes
     ----------
@@ -130,7 +132,8 @@ class DelayMargin:
     method : str
         ``"march+newton"`` (marching from 0), ``"continuation+newton"`` (seeded from a
         neighbouring point of :func:`stability_boundary`), ``"engine"`` (decided by the
-        engine alone: unstable at zero or stable up to ``upper``).
+        engine alone: unstable at zero or stable up to ``upper``), ``"sweep+count"``
+        (:func:`pinsym.margins.exact_delay_margin`).
     status : str
         ``"crossing"``, ``"unstable_at_zero"`` or ``"stable_up_to_upper"``.
     parameter : str
@@ -161,6 +164,16 @@ class DelayMargin:
     def is_crossing(self):
         """Whether the margin is a crossing ``j omega`` (not 0 nor a lower bound)."""
         return self.status == "crossing"
+
+    @property
+    def gap(self):
+        """Relative half-width of the certified bracket, ``(hi - lo) / (2 value)`` (NaN without
+        a crossing): the engine counts no root right of the axis at ``value (1 - gap)`` and at
+        least one at ``value (1 + gap)``."""
+        if not self.is_crossing:
+            return math.nan
+        lo, hi = self.bracket
+        return (hi - lo) / (2 * self.value)
 
 
 @dataclass(frozen=True)
@@ -363,10 +376,14 @@ def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=
         Abscissae, finite, in the order of the continuation (sorted, preferably, and starting
         where the margin is cheap to find: where it is small).
     parameter : {"tau_p", "tau_r"}
-    executor : concurrent.futures.Executor, optional
+    executor : concurrent.futures.Executor, "serial" or "processes", optional
         Runs the engine checks of the points (``map`` over plain data: the Laplacian, pinned
-        set, ``c``, delays).  Default: serially in this process.  A process pool or
-        ``dask.distributed.Client.get_executor()`` works too.
+        set, ``c``, delays), through :func:`pinsym.sweeps.map_tasks`.  Default ``None``: a
+        spawn-context process pool when the checks are enough work to pay for its start-up
+        (:data:`pinsym.sweeps.POOL_STARTUP_SECONDS`), else this process; ``"serial"``: this
+        process; ``"processes"``: the pool.  A process pool or
+        ``dask.distributed.Client.get_executor()`` works too.  The result does not depend on
+        the executor.
     progress : bool
         Print one line per round to ``sys.stderr``.
     upper, delta
@@ -425,7 +442,6 @@ def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=
     pts = [None] * len(nets)
     crossings = [None] * len(nets)
     evaluations, restarts, start = 0, 0, 0
-    mapper = executor.map if executor is not None else map
     while start < len(nets):
         # point `start` by marching, then continuation to the end
         first, xfirst = _margin_with_crossing(nets[start], parameter, opts)
@@ -450,8 +466,8 @@ def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=
             crossings[i] = x
             pts[i] = None
             todo.append(i)
-        checks = list(mapper(_verify_task, [(_spec(nets[i]), parameter, crossings[i].tau,
-                                              crossings[i].speed, delta) for i in todo]))
+        checks = map_tasks(_verify_task, [(_spec(nets[i]), parameter, crossings[i].tau,
+                                           crossings[i].speed, delta) for i in todo], executor)
         failed = None
         for i, (kb, ka, dl, ev) in zip(todo, checks):
             evaluations += ev

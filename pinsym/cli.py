@@ -48,7 +48,8 @@ def _build_parser():
     a.add_argument("--tau-p", type=float, default=0.0, help="pinning delay (default 0)")
     a.add_argument("--k", type=int, default=6, help="number of rightmost roots to print (default 6)")
     a.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    r = sub.add_parser("reproduce", help="execute the notebooks and regenerate figures/")
+    r = sub.add_parser("reproduce", help="execute the notebooks, regenerate figures/ and print the table "
+                                         "quantity | paper | this run")
     r.add_argument("--only", action="append", default=None, metavar="STEM", help="run only this notebook stem")
     r.add_argument("--jobs", type=int, default=1, help="notebooks run in parallel (default 1)")
     return p

@@ -10,8 +10,20 @@
 =================================  ==========================================================
 
 These are the computations behind notebooks ``01-gershgorin-delay-bound`` and
-``03-lambert-w-homogeneous``.  (``pinsym.charts.delay_margin`` is the sweep-oriented
-counterpart; the two are meant to be folded together.)
+``03-lambert-w-homogeneous``.
+
+Two exact delay margins, one result type
+----------------------------------------
+:func:`exact_delay_margin` (a frequency sweep over the band where crossings can occur, then
+root counts at ``tau_p = 0``, half and ``1 -+ gap`` times the first crossing) and
+:func:`pinsym.charts.delay_margin` (a march of the delay with root counts, then Newton on
+``Delta(j omega; tau) v = 0``) share no step but the engine's root count, and they have
+different weaknesses: a march could step over a narrow window of instability, which the sweep
+cannot; the sweep works with ``tau_p`` only and with dense ``n x n`` solves, the march and
+its continuation (:func:`pinsym.charts.stability_boundary`) also with ``tau_r`` and sparse
+networks.  Both are kept as cross-checks of each other (``tests/test_margins.py`` compares
+them) and both return :class:`pinsym.charts.DelayMargin`, with ``method`` naming the
+algorithm (``"sweep+count"`` here).
 
 Examples
 --------
@@ -33,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize as so
 
+from .charts import DelayMargin
 from .criteria import gershgorin_delay_bound, lambert_w_roots
 from .errors import AssumptionError, ConvergenceError, ParameterError
 from .model import PinnedNetwork
@@ -57,35 +70,6 @@ class Crossing:
 
     tau_p: float
     omega: float
-
-
-@dataclass(frozen=True)
-class DelayMargin:
-    """Result of :func:`exact_delay_margin`.
-
-    Attributes
-    ----------
-    value : float
-        The smallest pinning delay at which the network is not asymptotically stable (the
-        first crossing of :func:`crossing_delays`, accurate to about ``1e-12`` relative).
-    omega : float
-        The crossing frequency: ``j omega`` is a root at ``tau_p = value``.
-    bracket : (float, float)
-        ``value * (1 -+ gap)``: the argument principle
-        (:func:`pinsym.spectrum.count_roots_right_of`) counts no root with ``Re lam > 0`` at
-        ``bracket[0]`` and at least one at ``bracket[1]``.
-    gap : float
-        The first of ``CERTIFY_GAPS`` at which the count could be certified (it refuses to
-        work with a root within rounding of the imaginary axis).
-    evaluations : int
-        Engine calls (``count_roots_right_of``).
-    """
-
-    value: float
-    omega: float
-    bracket: tuple
-    gap: float
-    evaluations: int
 
 
 def crossing_delays(net, n_log=SWEEP_LOG, per_period=SWEEP_PER_PERIOD):
@@ -170,6 +154,13 @@ def exact_delay_margin(net, parameter="tau_p", rtol=1e-3):
     Returns
     -------
     DelayMargin
+        :class:`pinsym.charts.DelayMargin` with ``method = "sweep+count"``,
+        ``status = "crossing"``, ``parameter = "tau_p"``: ``value`` is the first crossing of
+        the sweep (accurate to about ``1e-12`` relative), ``omega`` its frequency, ``bracket``
+        ``value * (1 -+ gap)`` with ``gap`` (also :attr:`~pinsym.charts.DelayMargin.gap`) the
+        first of ``CERTIFY_GAPS`` at which the count could be certified (it refuses to work
+        with a root within rounding of the imaginary axis), ``evaluations`` the engine calls
+        (``count_roots_right_of``).  ``speed`` and ``residual`` are not computed (NaN).
 
     Raises
     ------
@@ -237,7 +228,8 @@ def exact_delay_margin(net, parameter="tau_p", rtol=1e-3):
         raise ConvergenceError(f"exact_delay_margin: the certified bracket has relative width "
                                f"{gap:.1e} > rtol = {rtol:.1e}", {"bracket": (lo, hi)})
     return DelayMargin(value=float(t0), omega=float(w0), bracket=(float(lo), float(hi)),
-                       gap=float(gap), evaluations=calls[0])
+                       evaluations=calls[0], method="sweep+count", status="crossing",
+                       parameter="tau_p")
 
 
 def degree_l_network(kind, l, c=1.0, tau_r=0.0, tau_p=0.0):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "FIG_LARGE_C",
-           "LARGE_C_DELAY_LIMIT", "PRINTED"]
+           "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
 #: The paper does not give its instance; pinsym draws connected instances with
@@ -44,4 +44,37 @@ LARGE_C_DELAY_LIMIT = math.pi / 2
 PRINTED = {
     "tau_p_M_at_c_4.48 (instance)": FIG_SINGLE_REGION["tau_p_stable"] / (1 - FIG_SINGLE_REGION["relative_offset"]),
     "tau_p c limit (Prop. 5)": LARGE_C_DELAY_LIMIT,
+}
+
+#: The paper's side of the table that ``pinsym reproduce`` prints: per notebook, the quantities
+#: its last cell records (:func:`pinsym.reproduce.record`) and what the paper prints or claims
+#: for them (a number, or a claim as a short str).  Quantities a notebook records that the paper
+#: does not print follow in the table with a dash.  "(instance)" marks numbers of the paper's
+#: random network, which the paper does not give; ours is a different draw.
+REPRODUCED = {
+    "01-gershgorin-delay-bound": {
+        "min exact margin / H(c, l) (Prop. 1: >= 1)": ">= 1",
+        "H(c, l) decreasing in c and in l": True,          # text of the \\ignore{} block
+    },
+    "02-single-node-pinning": {
+        "tau_p^M at c = 4.48 (instance)": round(PRINTED["tau_p_M_at_c_4.48 (instance)"], 4),
+        "stable star 0.9 tau_p^M (instance)": FIG_SINGLE_REGION["tau_p_stable"],
+        "unstable star 1.1 tau_p^M (instance)": FIG_SINGLE_REGION["tau_p_unstable"],
+        "verdict at 0.9 tau_p^M": "stable",
+        "verdict at 1.1 tau_p^M": "unstable",
+    },
+    "03-lambert-w-homogeneous": {
+        "Lambert-W verdict = engine verdict": "all",       # Prop. single_pin_thm2
+    },
+    "04-small-pinning-strength": {
+        "mean degree (instance)": ER_NETWORK["mean_degree"],
+        "pinned fraction m / n": FIG_SMALL_C["f"],
+        "order of |est - exact| in c (c <= 0.2)": "o(c)",  # Prop. 4: lambda_1 = lambda_1^1 c + o(c)
+    },
+    "05-large-pinning-strength": {
+        "c tau_p limit (Prop. 5)": LARGE_C_DELAY_LIMIT,
+        "mean degree (instance)": FIG_LARGE_C["mean_degree"],
+        "pinned nodes m": FIG_LARGE_C["m"],
+        "order of |lambda_1 - mu*| in c (c >= 10)": "o(1)",  # eq. (lambda_large_c)
+    },
 }

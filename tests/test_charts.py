@@ -7,6 +7,7 @@ different method).  Tolerances are stated at each assertion.
 """
 
 import math
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 import mpmath as mp
@@ -260,12 +261,27 @@ def test_boundary_continuation_equals_point_by_point():
 
 def test_boundary_thread_pool_identical():
     cs = np.geomspace(6.0, 1.5, 5)
-    serial = charts.stability_boundary(_tree_net, cs)
+    serial = charts.stability_boundary(_tree_net, cs, executor="serial")
     with ThreadPoolExecutor(max_workers=2) as pool:
         threaded = charts.stability_boundary(_tree_net, cs, executor=pool)
     assert np.array_equal(serial.values, threaded.values)
     assert np.array_equal(serial.omegas, threaded.omegas)
     assert [p.bracket for p in serial.points] == [p.bracket for p in threaded.points]
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="a process pool needs two CPUs")
+def test_boundary_process_pool_identical_to_serial():
+    # the checks on the spawn pool of executor=None / "processes", whose workers run with
+    # pinsym.reproduce.DETERMINISTIC_ENV: same numbers, same order as in this process
+    cs = np.geomspace(6.0, 1.5, 7)
+    serial = charts.stability_boundary(_tree_net, cs, executor="serial")
+    pooled = charts.stability_boundary(_tree_net, cs, executor="processes")
+    default = charts.stability_boundary(_tree_net, cs)
+    for other in (pooled, default):
+        assert np.array_equal(serial.values, other.values)
+        assert np.array_equal(serial.omegas, other.omegas)
+        assert [(p.bracket, p.evaluations, p.method) for p in serial.points] == \
+            [(p.bracket, p.evaluations, p.method) for p in other.points]
 
 
 def test_boundary_restarts_when_continuation_lands_on_a_later_crossing(capsys):

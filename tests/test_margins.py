@@ -107,3 +107,30 @@ def test_lambert_comparison_ring_and_branches():
     assert r.max_distance < 1e-10 and 0 in r.branch_of
     with pytest.raises(ParameterError):
         lambert_engine_comparison(net, branches=[1, 2])
+
+
+@pytest.mark.parametrize("make", [
+    lambda: degree_l_network("star", 4, c=1.0, tau_r=0.3),
+    lambda: degree_l_network("complete", 4, c=10.0, tau_r=1.0),
+    lambda: PinnedNetwork.from_graph(nx.path_graph(6), pinned=[0, 3], c=2.0, tau_r=0.3),
+    lambda: PinnedNetwork.from_graph(nx.cycle_graph(8), pinned=[0, 1, 5], c=0.7, tau_r=0.5),
+    lambda: PinnedNetwork.from_graph(nx.gnp_random_graph(12, 0.4, seed=3), pinned=[2, 7], c=4.0,
+                                     tau_r=0.2),
+], ids=["star4", "K5-tau_r1", "path6-two-pinned", "ring8-three-pinned", "gnp12"])
+def test_sweep_and_march_margins_agree(make):
+    # Two independent algorithms (they share only the engine's root count): the frequency
+    # sweep + Brent of exact_delay_margin and the march + Newton of charts.delay_margin.
+    # Both refine the same crossing to near machine precision (Brent: xtol 1e-15, rtol 1e-14
+    # in omega; Newton: relative step <= 4 eps), so 1e-9 relative leaves room for the
+    # conditioning of tau = phase / omega and still fails on any other crossing.
+    from pinsym import charts
+
+    net = make()
+    sweep, march = exact_delay_margin(net), charts.delay_margin(net)
+    assert type(sweep) is type(march) is charts.DelayMargin
+    assert (sweep.method, march.method) == ("sweep+count", "march+newton")
+    assert sweep.is_crossing and march.is_crossing
+    np.testing.assert_allclose(march.value, sweep.value, rtol=1e-9)
+    np.testing.assert_allclose(march.omega, sweep.omega, rtol=1e-9)
+    assert sweep.bracket[0] < march.value < sweep.bracket[1]       # each inside the other's
+    assert march.bracket[0] < sweep.value < march.bracket[1]       # certified bracket
