@@ -4,7 +4,8 @@ Cases (issue "Foundation"): a ring of 100 nodes with every 10th pinned; the pape
 (n = 100, p = 0.03, connected instance, 30 pinned, c = 0.1, tau_r = tau_p = 0.1); E-R n = 1000;
 sparse E-R n = 10^4 (largest connected component of G(n, 3.4/(n-1)), 30 % pinned).
 
-Columns: median wall time (and CPU time of the process, less sensitive to a loaded machine) of ``dominant_root`` (certified where ``n <= VERIFY_MAX_N``) and of
+Columns: the first call (it includes work cached per graph, such as the eigendecomposition of
+the low-rank certificate), median wall time (and CPU time of the process, less sensitive to a loaded machine) of ``dominant_root`` (certified where ``n <= VERIFY_MAX_N``) and of
 ``count_roots_right_of(net, 0)``; peak resident memory of a fresh process running the case;
 the error of the double-precision root against ``refine(dps=40)`` (n <= 100: the mpmath
 refinement costs O(n^3) multiprecision operations) and its backward error; and the baseline: a
@@ -55,6 +56,9 @@ def run_case(case, repeats):
 
     net = build(case)
     out = {"case": case, "n": net.n, "certified": net.n <= VERIFY_MAX_N}
+    t0 = time.perf_counter()
+    ps.dominant_root(net)  # first call: includes the per-graph eigendecomposition cached for the others
+    out["first_s"] = time.perf_counter() - t0
     times, cpu = [], []
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -115,14 +119,15 @@ def main():
     def f(x, fmt):
         return "—" if x is None else format(x, fmt)
 
-    print("| case | n | dominant_root median (CPU) | certified | search only (verify=False) | count_roots_right_of(0) | "
+    print("| case | n | dominant_root median (CPU) | first call | certified | search only (verify=False) | count_roots_right_of(0) | "
           "peak RSS | error vs refine | backward error | dense N=8 baseline (CPU) | ratio certified / search (CPU) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         ratio = (f"{r['baseline_s'] / r['dominant_s']:.0f}x / {r['baseline_s'] / r['search_s']:.0f}x "
                  f"({r['baseline_cpu_s'] / r['dominant_cpu_s']:.0f}x / {r['baseline_cpu_s'] / r['search_cpu_s']:.0f}x)"
                  if "baseline_s" in r else None)
         print(f"| {r['case']} | {r['n']} | {r['dominant_s'] * 1e3:.1f} ms ({r['dominant_cpu_s'] * 1e3:.1f} ms) | "
+              f"{r['first_s'] * 1e3:.1f} ms | "
               f"{'yes' if r['certified'] else 'no'} | "
               f"{r['search_s'] * 1e3:.1f} ms{'' if r['search_agrees'] else ' (differs!)'} | "
               f"{f(r.get('count_s', None) and r['count_s'] * 1e3, '.1f')} ms | {r['peak_rss_mb']:.0f} MB | "

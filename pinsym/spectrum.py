@@ -943,16 +943,16 @@ class _LowRank:
     def __init__(self, prob):
         self.prob = prob
         A = prob.A_dense()
-        if prob.tau_r == 0.0:
-            self.kind = "laplacian"
-            self.ev, U = np.linalg.eigh(np.diag(prob.k) - A)
-        else:
-            self.kind = "adjacency"
-            self.ev, U = np.linalg.eigh(A)
-            self.kk = float(prob.k[0])
+        self.kind = "laplacian" if prob.tau_r == 0.0 else "adjacency"
+        self.kk = float(prob.k[0])
+        M = np.diag(prob.k) - A if self.kind == "laplacian" else A
+        self.ev, U = _eigh_cached(M)
         self.F = U[np.flatnonzero(prob.d), :].T.copy()  # n x m
         self.m = self.F.shape[1]
         self.Ft, self.Fc = self.F.T.astype(complex), self.F.astype(complex)
+        # rows F_i (x) F_i, so that F^T diag(x) F = (x @ P).reshape(m, m); only while small
+        self.P = (np.einsum("ia,ib->iab", self.F, self.F).reshape(prob.n, -1).astype(complex)
+                  if prob.n * self.m ** 2 <= 4_000_000 else None)
 
     @staticmethod
     def applies(prob):
@@ -995,8 +995,11 @@ class _LowRank:
         ib = 1.0 / b
         if self.m == 0:
             return np.zeros(lam.size), np.zeros((lam.size, 0, 0), complex)
-        W = np.concatenate([ib, -db * ib * ib])[:, None, :] * self.Ft[None, :, :]  # (2M, m, n)
-        SS = W @ self.Fc
+        coef = np.concatenate([ib, -db * ib * ib])  # (2M, n): 1/b and (1/b)'
+        if self.P is not None:  # S = sum_i F_i F_i^T / b_i as one product with the outer products
+            SS = (coef @ self.P).reshape(-1, self.m, self.m)
+        else:
+            SS = (coef[:, None, :] * self.Ft[None, :, :]) @ self.Fc  # (2M, m, n) @ (n, m)
         S, dS = SS[: lam.size], SS[lam.size:]
         e = (p.c * np.exp(-lam * p.tau_p))[:, None, None]
         G = np.eye(self.m)[None, :, :] + e * S
@@ -1006,6 +1009,27 @@ class _LowRank:
             Y = np.linalg.solve(G, dG)
         ok = (sign != 0) & np.all(np.isfinite(Y), axis=(1, 2))
         return np.angle(sign), np.where(ok[:, None, None], Y, np.inf)
+
+
+_EIGH_CACHE = {}
+
+
+def _eigh_cached(M):
+    """``numpy.linalg.eigh`` of a symmetric matrix, remembered for the last few matrices: the
+    decomposition depends on the graph alone, so sweeps over ``c``, ``tau_r`` and ``tau_p`` (and
+    repeated calls) reuse it.  Keyed by the bytes of the matrix, so equal matrices hit."""
+    M = np.ascontiguousarray(M, dtype=float)
+    key = (M.shape, hash(M.tobytes()))
+    hit = _EIGH_CACHE.get(key)
+    if hit is not None and np.array_equal(hit[0], M):
+        return hit[1], hit[2]
+    ev, U = np.linalg.eigh(M)
+    ev.setflags(write=False)
+    U.setflags(write=False)
+    if len(_EIGH_CACHE) >= 4:
+        _EIGH_CACHE.pop(next(iter(_EIGH_CACHE)))
+    _EIGH_CACHE[key] = (M, ev, U)
+    return ev, U
 
 
 def _merge_close(x, tol):

@@ -383,3 +383,19 @@ def test_lambert_zeros_vectorised_and_against_the_branches():
                 ref = np.array([-kk + lambertw(-c * tp * np.exp(kk * tp), j) / tp for j in range(-60, 61)])
                 ref = np.sort_complex(ref[(ref.real > alpha) & (np.abs(ref.imag) <= im)])
                 np.testing.assert_allclose(one, ref, rtol=1e-12, atol=1e-12)
+
+
+def test_eigendecomposition_cache_is_keyed_by_the_matrix():
+    from pinsym.spectrum import _eigh_cached
+
+    rng = np.random.default_rng(1)
+    M = rng.standard_normal((6, 6))
+    M = M + M.T
+    ev1, U1 = _eigh_cached(M)
+    ev2, U2 = _eigh_cached(M.copy())  # equal matrix: the same (read-only) arrays
+    assert ev2 is ev1 and U2 is U1 and not ev1.flags.writeable
+    M2 = M.copy()
+    M2[0, 1] = M2[1, 0] = M[0, 1] + 1e-12  # a different matrix is decomposed afresh
+    ev3, _ = _eigh_cached(M2)
+    assert ev3 is not ev1
+    np.testing.assert_allclose(ev1, np.linalg.eigvalsh(M), rtol=1e-13, atol=1e-13)
