@@ -1334,6 +1334,15 @@ class _Search:
                 raise ConvergenceError("rightmost_roots: collocation did not converge",
                                        {"N": N // 2})
         out = _take(roots, k)
+        if not verify and coll.N and p.n < _RII_MIN_N:
+            # without the certificate, cover the root box right of the k-th root with up to four
+            # more Arnoldi discs: insurance, not a guarantee (on 150 random networks the search
+            # alone missed the dominant root 15 times, with the discs 3 times).  Not for large
+            # networks, where the discs are tiny and each costs seconds.
+            extra = self._uncovered(out, max_extra=4)
+            if extra:
+                roots, _ = self._explore(coll, k, kk, extra_shifts=extra)
+                out = _take(roots, k)
         if verify:
             try:
                 out = self._certify(out, roots, k)
@@ -1344,7 +1353,44 @@ class _Search:
                               stacklevel=3)
         return out
 
+    def _uncovered(self, out, max_extra):
+        """Shifts for up to ``max_extra`` more Arnoldi discs over the root box right of the last
+        root in ``out``.  A disc of radius r around sigma holds every collocation eigenvalue
+        there; the candidates are the points of a grid of spacing 1.5 r over the box (r of the
+        first disc, which a new one is assumed to match), and the uncovered one nearest the first
+        shift is taken first, so that the searched region grows outward from where the rightmost
+        roots usually are."""
+        discs = list(getattr(self, "_discs", []))
+        if not discs or not np.isfinite(discs[0][1]) or discs[0][1] <= 0:
+            return []
+        alpha = min(r.value.real for r in out)
+        X, Y = self.prob.box(alpha)
+        if not (np.isfinite(X) and np.isfinite(Y)) or X <= alpha:
+            return []
+        s0, r0 = discs[0]
+        step = 1.5 * r0
+        nx_, ny_ = (min(int(np.ceil((X - alpha) / step)) + 1, 40), min(int(np.ceil(Y / step)) + 1, 40))
+        grid = (np.linspace(alpha, X, nx_)[:, None] + 1j * np.linspace(0.0, Y, ny_)[None, :]).ravel()
+        shifts = []
+        for _ in range(max_extra):
+            gap = np.min([np.abs(grid - c) - r for c, r in discs], axis=0)
+            open_ = np.flatnonzero(gap > 0)
+            if not open_.size:
+                break
+            i = open_[np.argmin(np.abs(grid[open_] - s0))]
+            shifts.append(complex(grid[i]))
+            discs.append((grid[i], r0))
+        return shifts
+
     def _arnoldi(self, coll, sigma, nev):
+        key = (coll.N, complex(sigma), nev)  # the collocation matrix depends on N alone
+        runs = self.__dict__.setdefault("_runs", {})
+        if key not in runs:
+            runs[key] = self._arnoldi_run(coll, sigma, nev) + (self._shift_factor,)
+        lam, V, radius, self._shift_factor = runs[key]
+        return lam, V, radius
+
+    def _arnoldi_run(self, coll, sigma, nev):
         apply, S = coll.shift_invert(sigma)
         self._shift_factor = S
         size = coll.size
@@ -1376,8 +1422,11 @@ class _Search:
         p = self.prob
         shifts = [1e-3 * self.scale, *extra_shifts]
         cand = []  # (lam_col, v, run)
+        self._discs, factors = [], []
         for run, s in enumerate(shifts):
-            lam, V, _ = self._arnoldi(coll, s, nev)
+            lam, V, radius = self._arnoldi(coll, s, nev)
+            self._discs.append((complex(s), radius))
+            factors.append(self._shift_factor)
             for j in range(lam.size):
                 if np.isfinite(lam[j]) and lam[j].imag >= -1e-9 * self.scale:
                     cand.append((complex(lam[j]), V[:, j], run))
@@ -1411,8 +1460,8 @@ class _Search:
                 e = complex(est.real, 0.0) if abs(est.imag) <= 1e-6 * max(self.scale, abs(est)) else est
                 self._estimates.append(Root(e, np.nan, max(g["runs"].values()), 0, "collocation"))
                 continue
-            if p.n >= _RII_MIN_N and getattr(self, "_shift_factor", None) is not None:
-                lam, res, its, conv, v = _polish_rii(p, g["est"], g["v"], self._shift_factor)
+            if p.n >= _RII_MIN_N:  # with the factorisation of the shift whose disc found it
+                lam, res, its, conv, v = _polish_rii(p, g["est"], g["v"], factors[min(g["runs"])])
             else:
                 lam, res, its, conv, v = _polish(p, g["est"], g["v"])
             if not conv or abs(lam - g["est"]) > 1e-3 * self.scale * max(1.0, abs(lam) / self.scale):

@@ -399,3 +399,17 @@ def test_eigendecomposition_cache_is_keyed_by_the_matrix():
     ev3, _ = _eigh_cached(M2)
     assert ev3 is not ev1
     np.testing.assert_allclose(ev1, np.linalg.eigvalsh(M), rtol=1e-13, atol=1e-13)
+
+
+def test_uncertified_search_covers_the_root_box():
+    # An unstable network whose dominant pair (Re ~ 1.0, Im ~ 1.7) lies outside the first
+    # Arnoldi disc (radius ~1): the search alone reported a stable real root near -0.11.  Without
+    # the certificate the search now adds discs over the root box; the count is the reference.
+    G = nx.gnp_random_graph(30, 0.06774641934529468, seed=469473)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 8, 11, 12, 27], c=6.737333655551278,
+                                      tau_r=0.11240574149257898, tau_p=1.2075580506337307)
+    assert ps.count_roots_right_of(net, 0.0) >= 2
+    certified = ps.dominant_root(net, verify=True)
+    searched = ps.dominant_root(net, verify=False)
+    assert certified.value.real > 0.9
+    assert abs(searched.value - certified.value) <= RTOL * abs(certified.value)
