@@ -135,6 +135,10 @@ def root_bound(net, alpha=0.0):
     return _Problem(net).bound(alpha)
 
 
+#: without the certificate (``verify=False``), networks of fewer than 3000 nodes get up to this
+#: many more Arnoldi discs over the root box (see ``benchmarks/bench_coverage.py``)
+UNCERTIFIED_EXTRA_DISCS = 4
+
 #: ``verify=None`` certifies networks of at most this many nodes: the certificate samples
 #: the contour at O(n) points (the phase of ``det Delta`` moves with every nearby root), each
 #: a factorisation, so it costs O(n) times the search above a few thousand nodes.
@@ -1339,7 +1343,7 @@ class _Search:
             # more Arnoldi discs: insurance, not a guarantee (on 150 random networks the search
             # alone missed the dominant root 15 times, with the discs 3 times).  Not for large
             # networks, where the discs are tiny and each costs seconds.
-            extra = self._uncovered(out, max_extra=4)
+            extra = self._uncovered(out, max_extra=UNCERTIFIED_EXTRA_DISCS)
             if extra:
                 roots, _ = self._explore(coll, k, kk, extra_shifts=extra)
                 out = _take(roots, k)

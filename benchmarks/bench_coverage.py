@@ -1,0 +1,73 @@
+"""How often the uncertified search misses the dominant root (run by hand:
+``python benchmarks/bench_coverage.py [--networks 150]``).
+
+Random networks (G(n, p) with n in [5, 40), directed or not, every source component and one to
+three more nodes pinned, c in [0.1, 8], tau_r in [0, 1], tau_p in [0, 2]; seeded).  The
+reference is the certified ``dominant_root(net, verify=True)`` (collocation search checked by
+the argument-principle count); cases the certificate cannot afford are skipped.  Rows:
+``verify=False`` with ``pinsym.spectrum.UNCERTIFIED_EXTRA_DISCS`` = 0 (the first Arnoldi disc
+only) and = 4 (the default), each with its number of wrong dominant roots (real part off by more
+than 1e-8 relative) and its median time per network.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+import warnings
+
+
+def networks(count):
+    import networkx as nx
+    import numpy as np
+
+    import pinsym as ps
+
+    rng = np.random.default_rng(7)
+    for _ in range(count):
+        n = int(rng.integers(5, 40))
+        directed = bool(rng.integers(2))
+        G = nx.gnp_random_graph(n, rng.uniform(0.05, 0.4), seed=int(rng.integers(10 ** 6)), directed=directed)
+        probe = ps.PinnedNetwork.from_graph(G)
+        extra = rng.choice(n, int(rng.integers(1, 4)), replace=False).tolist()
+        pinned = sorted({comp[0] for comp in probe.source_components()} | set(extra))
+        yield ps.PinnedNetwork.from_graph(G, pinned=pinned, c=float(rng.uniform(0.1, 8)),
+                                          tau_r=float(rng.uniform(0, 1)), tau_p=float(rng.uniform(0, 2)))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--networks", type=int, default=150)
+    args = ap.parse_args()
+
+    import pinsym as ps
+    from pinsym import spectrum
+
+    refs = []
+    for net in networks(args.networks):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                refs.append((net, ps.dominant_root(net, verify=True).value))
+            except ps.PinsymError:
+                continue
+    default = spectrum.UNCERTIFIED_EXTRA_DISCS
+    print(f"| extra discs | wrong dominant root | networks | median time (verify=False) |")
+    print("|---|---|---|---|")
+    try:
+        for discs in (0, default):
+            spectrum.UNCERTIFIED_EXTRA_DISCS = discs
+            wrong, times = 0, []
+            for net, ref in refs:
+                t0 = time.perf_counter()
+                r = ps.dominant_root(net, verify=False).value
+                times.append(time.perf_counter() - t0)
+                wrong += abs(r.real - ref.real) > 1e-8 * max(1.0, abs(ref))
+            print(f"| {discs} | {wrong} | {len(refs)} | {statistics.median(times) * 1e3:.1f} ms |")
+    finally:
+        spectrum.UNCERTIFIED_EXTRA_DISCS = default
+
+
+if __name__ == "__main__":
+    main()
