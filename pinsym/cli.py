@@ -130,18 +130,24 @@ def _maybe_int(t):
 
 
 def _analyze(args):
+    import warnings
+
     from .model import PinnedNetwork
-    from .spectrum import count_roots_right_of, rightmost_roots
+    from .spectrum import VERIFY_MAX_N, CertificateWarning, count_roots_right_of, rightmost_roots
 
     G = _load_graph(args.graph, args.directed, args.weight)
     pinned = _parse_pinned(args.pinned, G)
     net = PinnedNetwork.from_graph(G, pinned=pinned, c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
                                    weight=args.weight or None)
     t0 = time.perf_counter()
-    roots = rightmost_roots(net, args.k)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CertificateWarning)
+        roots = rightmost_roots(net, args.k)
+    certified = net.n <= VERIFY_MAX_N and not any(issubclass(w.category, CertificateWarning) for w in caught)
     dom = max(roots[:2], key=lambda r: (r.value.real, r.value.imag))
     tol = 1e-9 * max(1.0, abs(dom.value))
     n_rhp = 0 if dom.value.real < -tol else count_roots_right_of(net, -tol)
+    certified = certified or dom.value.real >= -tol  # a positive count is itself certified
     elapsed = time.perf_counter() - t0
     bad = net.unpinned_source_components()
     stable = n_rhp == 0
@@ -150,7 +156,7 @@ def _analyze(args):
         "c": net.c, "tau_r": net.tau_r, "tau_p": net.tau_p,
         "roots": [{"re": r.value.real, "im": r.value.imag, "multiplicity": r.multiplicity,
                    "residual": r.residual} for r in roots],
-        "stable": stable, "roots_in_closed_rhp": n_rhp,
+        "stable": stable, "certified": certified, "roots_in_closed_rhp": n_rhp,
         "hypothesis_H": not bad, "unpinned_source_components": bad, "seconds": round(elapsed, 3),
     }
     if args.json:
@@ -164,8 +170,14 @@ def _analyze(args):
         print(f"{i:>3}  {r.value.real:>22.15g}  {r.value.imag:>22.15g}  {r.multiplicity:>4}  {r.residual:>9.1e}")
     print(f"roots in the closed right half-plane: {n_rhp}")
     print("hypothesis (H): " + ("holds" if not bad else f"fails, unpinned source components {bad}"))
-    print("verdict: " + ("stable (certified: no root with Re >= 0)" if stable else
-                         f"unstable ({n_rhp} root(s) with Re >= 0)"))
+    if stable and certified:
+        verdict = "stable (certified: no root with Re >= 0)"
+    elif stable:
+        verdict = (f"stable as far as the search sees (not certified: n = {net.n} > {VERIFY_MAX_N} or the "
+                   f"root count was out of reach; use pinsym.dominant_root(net, verify=True))")
+    else:
+        verdict = f"unstable ({n_rhp} root(s) with Re >= 0)"
+    print("verdict: " + verdict)
     return 0
 
 

@@ -31,6 +31,22 @@ def test_analyze_json_matches_lambert_w(capsys):
               key=lambda z: z.real)
     assert abs(res["roots"][0]["re"] - ref.real) < 1e-12
     assert res["stable"] is True and res["roots_in_closed_rhp"] == 0 and res["hypothesis_H"] is True
+    assert res["certified"] is True
+
+
+def test_analyze_says_when_the_verdict_is_not_certified(capsys):
+    # above VERIFY_MAX_N nodes the roots come from the search alone: the verdict must say so
+    from pinsym.spectrum import VERIFY_MAX_N
+
+    n = VERIFY_MAX_N + 100
+    argv = ["analyze", "--graph", f"ring:{n}", "--pinned", f"0,{n // 2}", "--c", "1", "--tau-r", "0.1",
+            "--tau-p", "0.2", "--k", "1"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    assert "verdict: stable as far as the search sees (not certified" in out
+    code, out, err = run(argv + ["--json"], capsys)
+    res = json.loads(out)
+    assert res["stable"] is True and res["certified"] is False
 
 
 def test_analyze_text_unstable(capsys):
