@@ -53,7 +53,7 @@ def main():
             except ps.PinsymError:
                 continue
     default = spectrum.UNCERTIFIED_EXTRA_DISCS
-    print(f"| extra discs | wrong dominant root | networks | median time (verify=False) |")
+    print("| extra discs | wrong dominant root | networks | median time (verify=False) |")
     print("|---|---|---|---|")
     try:
         for discs in (0, default):

@@ -64,6 +64,7 @@ __all__ = [
     "refine",
     "root_bound",
     "VERIFY_MAX_N",
+    "UNCERTIFIED_EXTRA_DISCS",
     "CertificateWarning",
     "CertificateTooCostly",
 ]
@@ -546,17 +547,14 @@ class _Problem:
 
 
 def _null_vectors(prob, lam, iters=3):
-    """Approximate right and left null vectors of ``Delta(lam)`` by inverse iteration."""
-    F = prob.factor(lam)
-    rng = np.random.default_rng(12345)
-    v = rng.standard_normal(prob.n) + 0j
-    w = v.copy()
-    for _ in range(iters):
-        x, y = F.solve(v), F.solve_H(w)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-            break
-        v, w = x / np.linalg.norm(x), y / np.linalg.norm(y)
-    return v, w
+    """Approximate right and left null vectors of ``Delta(lam)`` (see :func:`_null_spaces`); a
+    random pair if the iteration breaks down."""
+    bases = _null_spaces(prob, lam, 1, iters)
+    if bases is None:
+        v = np.random.default_rng(12345).standard_normal(prob.n) + 0j
+        v /= np.linalg.norm(v)
+        return v, v.copy()
+    return bases[0][:, 0], bases[1][:, 0]
 
 
 def _polish(prob, lam, v=None, w=None, maxit=40):
@@ -662,34 +660,18 @@ def _polish_rii(prob, lam, v, F, maxit=60):
 # ------------------------------------------------------------------------------ counting
 def _scalar_zeros(kk, c, tp, alpha_low, im_max=np.inf):
     """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` and ``|Im lam| <= im_max``
-    (Lambert W branches; branch ``j`` has ``|Im W_j| >= (2|j| - 2) pi``)."""
-    if c == 0.0 or tp * (abs(kk) + abs(c)) <= 1e-12:
-        # no delay, or a negligible one: one zero near -(kk + c), the others at Re ~ log(c tp) / tp
-        z = -(kk + c)
-        return np.array([z + 0j]) if z > alpha_low else np.zeros(0, complex)
-    from scipy.special import lambertw
-
-    arg = -c * tp * np.exp(kk * tp)
-    out = []
-    j = 0
-    while True:
-        for b in ([0] if j == 0 else [j, -j]):
-            z = -kk + complex(lambertw(arg, b)) / tp
-            if z.real > alpha_low:
-                out.append(z)
-        j += 1
-        # |W_j| >= (2|j| - 2) pi for |j| >= 2, hence Re W_j <= log|arg| - log((2|j| - 2) pi)
-        if j >= 2 and -kk + (np.log(abs(arg)) - np.log((2 * j - 2) * np.pi)) / tp < alpha_low:
-            break
-        if j >= 2 and (2 * j - 2) * np.pi / tp > im_max:
-            break
-    out = [z for z in out if abs(z.imag) <= im_max]
-    return np.array(out, dtype=complex)
+    (Lambert W branches; see :func:`_scalar_zeros_many`)."""
+    return _scalar_zeros_many(kk, [c], tp, alpha_low, im_max)[0]
 
 
 def _scalar_zeros_many(kk, cs, tp, alpha_low, im_max):
-    """:func:`_scalar_zeros` for many ``c`` at once (vectorised over the Lambert W branches):
-    the zeros and, for each, the index of its ``c``."""
+    """Zeros of ``lam + kk + c e^{-lam tp}`` with ``Re lam > alpha_low`` and ``|Im lam| <= im_max``
+    for many ``c`` at once: the zeros and, for each, the index of its ``c``.
+
+    ``lam = -kk + W_j(-c tp e^{kk tp}) / tp`` over the Lambert W branches ``j``, vectorised over
+    ``c``; branch ``j`` has ``|Im W_j| >= (2|j| - 2) pi``, which ends the enumeration.  Without a
+    delay (or a negligible one) there is one zero near ``-(kk + c)``; the others have real
+    parts of order ``log(c tp) / tp``."""
     from scipy.special import lambertw
 
     cs = np.asarray(cs, dtype=float)
@@ -731,11 +713,30 @@ def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
     return np.array(zs, dtype=complex)
 
 
-def _inside(z, box):
-    """How many of the points ``z`` lie inside the box ``(alpha, X, Y)``."""
+def _choose_beta(zeros, box, scale):
+    """A shift ``beta`` of a normaliser that keeps its zeros ``zeros(beta)`` off the line
+    ``Re lam = alpha`` (at least 2 % of ``scale`` away, or as far as the candidates allow), and
+    those zeros."""
+    alpha, _, Yb = box
+    best = None
+    for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
+        z = zeros(beta)
+        near = z[np.abs(z.imag) <= Yb]
+        dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
+        if best is None or dist > best[0]:
+            best = (dist, beta, z)
+        if dist >= 0.02 * scale:
+            break
+    return best[1], best[2]
+
+
+def _inside(z, box, weights=None):
+    """How many of the points ``z`` lie inside the box ``(alpha, X, Y)`` (each counted with its
+    weight, if given)."""
     alpha, Xb, Yb = box
     z = np.asarray(z, dtype=complex)
-    return int(np.count_nonzero((z.real > alpha) & (z.real < Xb) & (np.abs(z.imag) < Yb)))
+    ins = (z.real > alpha) & (z.real < Xb) & (np.abs(z.imag) < Yb)
+    return int(np.count_nonzero(ins)) if weights is None else int(np.sum(np.asarray(weights)[ins]))
 
 
 class CertificateTooCostly(ConvergenceError):
@@ -752,17 +753,9 @@ class _DiagonalNormaliser:
 
     def __init__(self, prob, box, hmax):
         alpha, Xb, Yb = box
-        scale = prob.scale()
-        best = None
-        for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
-            zs = _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * scale), beta, Yb + 2 * hmax)
-            near = zs[np.abs(zs.imag) <= Yb]
-            dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
-            if best is None or dist > best[0]:
-                best = (dist, beta, zs)
-            if dist >= 0.02 * scale:
-                break
-        _, self.beta, zs = best
+        self.beta, zs = _choose_beta(
+            lambda beta: _normaliser_zeros(prob, alpha - min(2 * hmax, 0.5 * prob.scale()), beta, Yb + 2 * hmax),
+            box, prob.scale())
         self.zero_count = _inside(zs, box)
         self.zeros, self.mult = (np.unique(zs, return_counts=True) if zs.size else (zs, np.zeros(0)))
         self.prob = prob
@@ -788,7 +781,6 @@ class _DelayFreeNormaliser:
     ``det Delta / det N`` varies slowly and the contour needs few points."""
 
     def __init__(self, prob, box):
-        alpha, Xb, Yb = box
         scale = prob.scale()
         L = np.diag(prob.k) - prob.A_dense() + np.diag(prob.c * prob.d)
         sym = np.array_equal(L, L.T)
@@ -799,16 +791,7 @@ class _DelayFreeNormaliser:
             ev, self._Q = np.linalg.eigvalsh(L).astype(complex), None
         else:
             ev, self._Q = np.linalg.eigvals(L).astype(complex), None
-        best = None
-        for beta in np.array([0.0, 0.031, 0.067, 0.13, 0.21, 0.34, 0.55]) * scale:
-            z = -ev - beta
-            near = z[np.abs(z.imag) <= Yb]
-            dist = np.min(np.abs(near.real - alpha)) if near.size else np.inf
-            if best is None or dist > best[0]:
-                best = (dist, beta)
-            if dist >= 0.02 * scale:
-                break
-        self.beta = best[1]
+        self.beta, _ = _choose_beta(lambda beta: -ev - beta, box, scale)
         self.zero_count = _inside(-ev - self.beta, box)
         self.prob = prob
         self._ev = ev
@@ -1080,7 +1063,7 @@ def _count_lowrank(prob, box, max_points, known=()):
     hmax, hmin = half / 12.0, 1e-9 * scale
     margin = 0.1 * half
     bz, bmult = lr.b_zeros(box, margin)
-    zeros_b = int(sum(m for z, m in zip(bz, bmult) if _inside([z], box)))
+    zeros_b = _inside(bz, box, bmult)
     if lr.m == 0:
         return zeros_b
 
@@ -1110,7 +1093,7 @@ def _count_lowrank(prob, box, max_points, known=()):
         cz = zj.imag != 0
         zj, R, t = (np.concatenate([zj, zj[cz].conj()]), np.concatenate([R, R[cz].conj()]),
                     np.concatenate([t, t[cz]]))
-    inside_t = int(sum(tt for z, tt in zip(zj, t) if _inside([z], box)))
+    inside_t = _inside(zj, box, t)
 
     chunk = max(1, int(4e6 // (max(lr.m, 1) * prob.n)))  # bounded memory per batch
 

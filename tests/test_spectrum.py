@@ -363,12 +363,13 @@ def test_long_pinning_delay_and_both_normalisers_agree():
         assert _count(prob, alpha, normaliser="diagonal") == _count(prob, alpha, normaliser="delay-free")
 
 
-def test_lambert_zeros_vectorised_and_against_the_branches():
-    # _scalar_zeros_many (all c at once) == _scalar_zeros (one c) == the Lambert W branches
-    # -kk + W_j(-c tp e^{kk tp}) / tp, j = -60..60, filtered (an independent enumeration)
+def test_lambert_zeros_against_the_branches():
+    # _scalar_zeros_many (all c at once) against an independent enumeration of the Lambert W
+    # branches -kk + W_j(-c tp e^{kk tp}) / tp, j = -60..60, filtered to the region; without a
+    # delay (or c = 0) the one zero is -(kk + c)
     from scipy.special import lambertw
 
-    from pinsym.spectrum import _scalar_zeros, _scalar_zeros_many
+    from pinsym.spectrum import _scalar_zeros_many
 
     rng = np.random.default_rng(0)
     for _ in range(60):
@@ -377,12 +378,12 @@ def test_lambert_zeros_vectorised_and_against_the_branches():
         alpha, im = rng.uniform(-4, 1), rng.uniform(0.5, 60)
         z, idx = _scalar_zeros_many(kk, cs, tp, alpha, im)
         for i, c in enumerate(cs):
-            one = np.sort_complex(_scalar_zeros(kk, c, tp, alpha, im))
-            np.testing.assert_allclose(np.sort_complex(z[idx == i]), one, rtol=1e-14, atol=1e-14)
             if tp > 0 and c != 0:
                 ref = np.array([-kk + lambertw(-c * tp * np.exp(kk * tp), j) / tp for j in range(-60, 61)])
-                ref = np.sort_complex(ref[(ref.real > alpha) & (np.abs(ref.imag) <= im)])
-                np.testing.assert_allclose(one, ref, rtol=1e-12, atol=1e-12)
+            else:
+                ref = np.array([-(kk + c) + 0j])
+            ref = np.sort_complex(ref[(ref.real > alpha) & (np.abs(ref.imag) <= im)])
+            np.testing.assert_allclose(np.sort_complex(z[idx == i]), ref, rtol=1e-12, atol=1e-12)
 
 
 def test_eigendecomposition_cache_is_keyed_by_the_matrix():
