@@ -51,7 +51,9 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import _validate as _v
 from ._collocation import Collocation
+from ._delta import LU, CharacteristicMatrix
 from .errors import ConvergenceError, ParameterError
 
 __all__ = [
@@ -121,7 +123,7 @@ def characteristic_matrix(net, lam):
     >>> characteristic_matrix(net, 0.0).real.tolist()
     [[3.0, -1.0], [-1.0, 1.0]]
     """
-    lam = _as_complex("lam", lam)
+    lam = _v.complex_number("lam", lam)
     return _Problem(net).matrix(lam)
 
 
@@ -132,7 +134,7 @@ def root_bound(net, alpha=0.0):
     of which every root is an eigenvalue:
     ``R = max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``.
     """
-    alpha = _as_real("alpha", alpha)
+    alpha = _v.real("alpha", alpha)
     return _Problem(net).bound(alpha)
 
 
@@ -173,8 +175,7 @@ def rightmost_roots(net, k=6, *, verify=None):
     ConvergenceError
         If the search cannot reconcile the roots found with the root count.
     """
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
-        raise ParameterError(f"k: expected an integer >= 1, got {k!r}")
+    k = _v.integer("k", k, minimum=1)
     mode = ("auto" if net.n <= VERIFY_MAX_N else False) if verify is None else ("strict" if verify else False)
     return _Search(_Problem(net)).rightmost(int(k), verify=mode)
 
@@ -215,7 +216,7 @@ def count_roots_right_of(net, alpha=0.0):
     ConvergenceError
         If a root lies on (or within rounding of) the line ``Re lam = alpha``.
     """
-    alpha = _as_real("alpha", alpha)
+    alpha = _v.real("alpha", alpha)
     return _count(_Problem(net), alpha)
 
 
@@ -260,9 +261,8 @@ def refine(net, root, dps=50, *, maxit=50):
     """
     import mpmath as mp
 
-    if isinstance(dps, bool) or not isinstance(dps, (int, np.integer)) or dps < 5:
-        raise ParameterError(f"dps: expected an integer >= 5, got {dps!r}")
-    lam0 = root.value if isinstance(root, Root) else _as_complex("root", root)
+    dps = _v.dps(dps, minimum=5)
+    lam0 = root.value if isinstance(root, Root) else _v.complex_number("root", root)
     prob = _Problem(net)
     n = prob.n
     with mp.workdps(int(dps) + 10):
@@ -273,7 +273,7 @@ def refine(net, root, dps=50, *, maxit=50):
         Aent = [(int(i), int(j), mp.mpf(float(v))) for i, j, v in zip(Acoo.row, Acoo.col, Acoo.data)]
         lam = mp.mpc(lam0)
         # start vectors from a double-precision null vector
-        v0 = _null_vectors(prob, lam0)
+        v0 = prob.null_vectors(lam0)
         v = mp.matrix([mp.mpc(x) for x in v0[0]])
         w = mp.matrix([mp.mpc(x) for x in v0[1]])
         tol = mp.mpf(10) ** (-int(dps) - 3) * max(1, abs(lam))
@@ -307,254 +307,19 @@ def refine(net, root, dps=50, *, maxit=50):
 
 
 # =============================================================================== internals
-def _as_real(name, x):
-    if isinstance(x, (bool, np.bool_)):
-        raise ParameterError(f"{name}: expected a real number, got {x!r}")
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name}: expected a real number, got {x!r}") from None
-    if not np.isfinite(v):
-        raise ParameterError(f"{name}: expected a finite real number, got {x!r}")
-    return v
-
-
-def _as_complex(name, x):
-    if isinstance(x, (bool, np.bool_)):
-        raise ParameterError(f"{name}: expected a complex number, got {x!r}")
-    try:
-        v = complex(x)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name}: expected a complex number, got {x!r}") from None
-    if not np.isfinite(v.real) or not np.isfinite(v.imag):
-        raise ParameterError(f"{name}: expected a finite complex number, got {x!r}")
-    return v
-
-
-class _DenseLU:
-    def __init__(self, M):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            self.lu, self.piv = sla.lu_factor(M, check_finite=False)
-        self.udiag = np.diagonal(self.lu)
-        self.singular = not np.all(self.udiag != 0)
-
-    def solve(self, b):
-        return sla.lu_solve((self.lu, self.piv), b, check_finite=False)
-
-    def solve_H(self, b):
-        return sla.lu_solve((self.lu, self.piv), b, trans=2, check_finite=False)
-
-    def phase_logabs(self, cache=None):
-        """``arg det`` (mod 2 pi) and ``log |det|``."""
-        swaps = np.count_nonzero(self.piv != np.arange(self.piv.size))
-        return (np.angle(self.udiag).sum() + np.pi * swaps, np.log(np.abs(self.udiag)).sum())
-
-
-class _SparseLU:
-    def __init__(self, M):
-        try:
-            # a symmetric fill-reducing ordering (the pattern of A + I is that of a graph)
-            # with diagonal pivots preferred: Delta is diagonally dominant off its roots
-            self.f = spla.splu(M, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
-                               options={"SymmetricMode": True})
-            self.singular = False
-        except RuntimeError:  # exactly singular
-            self.f = None
-            self.singular = True
-
-    def solve(self, b):
-        if self.f is None:
-            return np.full(np.shape(b), np.nan, dtype=complex)
-        return self.f.solve(np.asarray(b, dtype=complex))
-
-    def solve_H(self, b):
-        if self.f is None:
-            return np.full(np.shape(b), np.nan, dtype=complex)
-        return self.f.solve(np.asarray(b, dtype=complex), trans="H")
-
-    def phase_logabs(self, cache=None):
-        """``arg det`` (mod 2 pi) and ``log |det|``; ``cache`` (a dict) keeps permutation parities."""
-        if self.f is None:
-            return 0.0, -np.inf
-        u = self.f.U.diagonal()
-        par = _perm_parity(self.f.perm_r, cache) + _perm_parity(self.f.perm_c, cache)
-        return np.angle(u).sum() + np.pi * par, np.log(np.abs(u)).sum()
-
-
-def _perm_parity(p, cache=None):
-    """Parity of a permutation, ``(n - #cycles) mod 2``; cycles found by pointer doubling."""
-    p = np.asarray(p, dtype=np.intp)
-    if cache is not None:
-        key = p.tobytes()
-        par = cache.get(key)
-        if par is None:
-            if len(cache) > 64:
-                cache.clear()
-            par = cache[key] = _perm_parity(p)
-        return par
-    n = p.size
-    low = np.arange(n)
-    q = p.copy()
-    for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))))):
-        low = np.minimum(low, low[q])
-        q = q[q]
-    cycles = np.count_nonzero(low == np.arange(n))
-    return (n - cycles) % 2
-
-
-#: dense networks at least this large and at most this dense are factorised as sparse
-_SPARSE_MIN_N = 40
-_SPARSE_MAX_DENSITY = 0.1
-
-
-class _Problem:
-    """Arrays of one network, in the storage best for factorising ``Delta``."""
+class _Problem(CharacteristicMatrix):
+    """The kit of one network (:class:`pinsym._delta.CharacteristicMatrix`), with the
+    certificate's low-rank factorisation built on first use."""
 
     def __init__(self, net):
-        self.net = net
-        self.n = net.n
-        self.k = np.asarray(net.degrees, dtype=float)
-        self.d = np.asarray(net.pinned_mask, dtype=float)
-        self.c, self.tau_r, self.tau_p = net.c, net.tau_r, net.tau_p
-        A = net.A
-        nnz = A.nnz if sp.issparse(A) else np.count_nonzero(A)
-        self.sparse = sp.issparse(A) or (self.n >= _SPARSE_MIN_N and nnz <= _SPARSE_MAX_DENSITY * self.n ** 2)
-        if self.sparse:
-            self.A = sp.csr_matrix(A)
-            P = (sp.csc_matrix(A) + sp.identity(self.n, format="csc")).tocsc()
-            P.sort_indices()
-            self._pat = P
-            rows = P.indices
-            cols = np.repeat(np.arange(self.n), np.diff(P.indptr))
-            self._diagpos = np.flatnonzero(rows == cols)
-            Adata = np.asarray(sp.csc_matrix(A)[rows, cols]).ravel()
-            self._Adata = Adata.astype(complex)
-            self._dpos_order = cols[self._diagpos]
-            self._template = sp.csc_matrix((np.zeros(P.nnz, complex), P.indices, P.indptr), shape=(self.n, self.n))
-            self._AH = self.A.T.tocsr()
-        else:
-            self.A = np.asarray(A, dtype=float)
-
-        self.parity_cache = {}
-        if sp.issparse(self.A):
-            self.hermitian = (abs(self.A - self.A.T) > 0).nnz == 0
-            absA = abs(self.A)
-            n1, ninf = float(absA.sum(axis=0).max()), float(absA.sum(axis=1).max())
-        else:
-            self.hermitian = bool(np.array_equal(self.A, self.A.T))
-            n1, ninf = float(np.abs(self.A).sum(axis=0).max()), float(np.abs(self.A).sum(axis=1).max())
-        # |w^H A w| <= numerical radius <= (||A||_1 + ||A||_inf) / 2; = rho(A) <= ||A||_inf if symmetric
-        self.rho = ninf if self.hermitian else 0.5 * (n1 + ninf)
+        kit = CharacteristicMatrix.from_network(net)
+        self.__dict__.update(kit.__dict__)
+        self._lowrank = None
 
     def lowrank(self):
-        if getattr(self, "_lowrank", None) is None:
+        if self._lowrank is None:
             self._lowrank = _LowRank(self)
         return self._lowrank
-
-    def A_dense(self):
-        return self.A.toarray() if sp.issparse(self.A) else self.A
-
-    def bound(self, alpha):
-        return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r)) + self.c * self.d * np.exp(-alpha * self.tau_p)))
-
-    def box(self, alpha):
-        """``(X, Y)``: every root with ``Re lam >= alpha`` has ``Re lam <= X`` and ``|Im lam| <= Y``.
-
-        A root ``lam = x + i y`` with unit null vector ``w`` satisfies
-        ``lam = -kappa - c delta e^{-lam tau_p} + a e^{-lam tau_r}`` with ``kappa = w^H K w`` in
-        ``[min L_ii, max L_ii]``, ``delta = w^H D w`` in ``[0, 1]`` and ``a = w^H A w`` in the numerical
-        range of ``A`` (real for a symmetric ``A``).  Taking imaginary parts,
-        ``|y| <= g(|y|) = c e^{-alpha tau_p} min(1, |y| tau_p) + rho e^{-alpha tau_r} s(|y|)``, with
-        ``s = min(1, |y| tau_r)`` if ``A`` is symmetric and 1 otherwise; ``g`` is nondecreasing, so
-        the iterates ``Y <- g(Y)`` from ``Y = g(inf)`` stay upper bounds.  Real parts give
-        ``x <= -min L_ii + rho e^{-alpha tau_r} + c e^{-alpha tau_p} max_{|y| <= Y} max(0, -cos(y tau_p))``.
-        Both are capped by the Gershgorin radius :meth:`bound`.
-        """
-        R = self.bound(alpha)
-        pinned = self.c > 0 and bool(np.any(self.d))
-        with np.errstate(over="ignore"):
-            cp = self.c * np.exp(-alpha * self.tau_p) if pinned else 0.0
-            ar = self.rho * np.exp(-alpha * self.tau_r)
-        if not (np.isfinite(cp) and np.isfinite(ar)):
-            return R, R
-
-        def g(y):
-            return cp * min(1.0, y * self.tau_p) + ar * (min(1.0, y * self.tau_r) if self.hermitian else 1.0)
-
-        Y = cp + ar
-        for _ in range(200):
-            Yn = g(Y)
-            if Yn >= Y * (1 - 1e-12):
-                break
-            Y = Yn
-        Y = min(Y, R)
-        phase_p = Y * self.tau_p
-        worst = 0.0 if phase_p <= np.pi / 2 else (-np.cos(phase_p) if phase_p < np.pi else 1.0)
-        X = min(R, -float(self.k.min()) + ar + cp * worst)
-        return float(X), float(Y)
-
-    def _exps(self, lam):
-        return np.exp(-lam * self.tau_r), np.exp(-lam * self.tau_p)
-
-    def matrix(self, lam, er=None, ep=None):
-        e_r, e_p = self._exps(lam)
-        er = e_r if er is None else er
-        ep = e_p if ep is None else ep
-        diag = lam + self.k + self.c * self.d * ep
-        if self.sparse:
-            data = (-er) * self._Adata
-            data[self._diagpos] = diag[self._dpos_order]
-            M = self._template.copy()
-            M.data = data
-            return M
-        M = (-er) * self.A.astype(complex)
-        M[np.diag_indices(self.n)] = diag
-        return M
-
-    def dmv(self, lam, z):
-        """``Delta'(lam) @ z`` (``z`` a vector or an ``(n, m)`` block)."""
-        er, ep = self._exps(lam)
-        diag = 1.0 - self.c * self.tau_p * self.d * ep
-        return (self.tau_r * er) * (self.A @ z) + (diag if z.ndim == 1 else diag[:, None]) * z
-
-    def dmv_H(self, lam, z):
-        """``Delta'(lam)^H @ z``."""
-        er, ep = self._exps(lam)
-        AH = self._AH if self.sparse else self.A.T
-        diag = np.conj(1.0 - self.c * self.tau_p * self.d * ep)
-        return np.conj(self.tau_r * er) * (AH @ z) + (diag if z.ndim == 1 else diag[:, None]) * z
-
-    def factor(self, lam, er=None, ep=None):
-        M = self.matrix(lam, er, ep)
-        return _SparseLU(M) if self.sparse else _DenseLU(M)
-
-    def backward_error(self, lam, v):
-        """Normwise backward error ``||Delta(lam) v|| / ((|lam| + ||K|| + |e_r| ||A|| + c |e_p|) ||v||)``
-        (Tisseur, Linear Algebra Appl. 309 (2000)), with infinity norms ``||K|| = ||A|| = max L_ii``."""
-        er, ep = self._exps(lam)
-        kmax = float(self.k.max())
-        scale = abs(lam) + kmax + abs(er) * kmax + self.c * abs(ep) * float(self.d.max())
-        r = np.linalg.norm(self.matrix(lam) @ v) / max(np.linalg.norm(v), np.finfo(float).tiny)
-        return float(r / max(scale, np.finfo(float).tiny))
-
-    def scale(self):
-        return 1.0 + float(self.k.max()) + self.c
-
-    def delta0(self, lam, beta):
-        """Decoupled-node normaliser ``lam + L_ii + beta + c d_i e^{-lam tau_p}``."""
-        return lam + self.k + beta + self.c * self.d * np.exp(-lam * self.tau_p)
-
-
-def _null_vectors(prob, lam, iters=3):
-    """Approximate right and left null vectors of ``Delta(lam)`` (see :func:`_null_spaces`); a
-    random pair if the iteration breaks down."""
-    bases = _null_spaces(prob, lam, 1, iters)
-    if bases is None:
-        v = np.random.default_rng(12345).standard_normal(prob.n) + 0j
-        v /= np.linalg.norm(v)
-        return v, v.copy()
-    return bases[0][:, 0], bases[1][:, 0]
 
 
 def _polish(prob, lam, v=None, w=None, maxit=40):
@@ -580,8 +345,8 @@ def _polish_steps(prob, lam, v, w, maxit):
     it = 0
     for it in range(1, maxit + 1):
         F = prob.factor(lam)
-        x = F.solve(prob.dmv(lam, v))
-        y = F.solve_H(prob.dmv_H(lam, w))
+        x = F.solve(prob.d_lam(lam, v))
+        y = F.solve_H(prob.d_lam(lam, w, adjoint=True))
         if F.singular or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))) \
                 or np.linalg.norm(x) == 0 or np.linalg.norm(y) == 0:
             converged = True  # Delta(lam) singular to working precision: lam is a root
@@ -589,7 +354,7 @@ def _polish_steps(prob, lam, v, w, maxit):
         v, w = x / np.linalg.norm(x), y / np.linalg.norm(y)
         M = prob.matrix(lam)
         num = np.vdot(w, M @ v)
-        den = np.vdot(w, prob.dmv(lam, v))
+        den = np.vdot(w, prob.d_lam(lam, v))
         if den == 0:
             break
         step = num / den
@@ -630,7 +395,7 @@ def _polish_rii(prob, lam, v, F, maxit=60):
         mu = lam
         for _ in range(4):  # scalar Newton on w^H Delta(mu) v = 0
             g = np.vdot(w, prob.matrix(mu) @ v)
-            dg = np.vdot(w, prob.dmv(mu, v))
+            dg = np.vdot(w, prob.d_lam(mu, v))
             if dg == 0 or not np.isfinite(g / dg):
                 break
             step = g / dg
@@ -807,7 +572,7 @@ class _DelayFreeNormaliser:
                                        "contour", {"lam": lam})
             return np.angle(d).sum(), self._Q @ ((self._Q.T @ probes) / d[:, None])
         M = self._M + lam * (sp.identity(self.prob.n, format="csc") if sp.issparse(self._M) else np.eye(self.prob.n))
-        G = _SparseLU(sp.csc_matrix(M)) if sp.issparse(M) else _DenseLU(M)
+        G = LU(M)
         if G.singular:
             raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
                                    {"lam": lam})
@@ -815,27 +580,6 @@ class _DelayFreeNormaliser:
 
     def speed(self, lam, hmin):
         return 0.0
-
-
-def _null_spaces(prob, lam, m, iters=2):
-    """Right and left null bases ``V``, ``W`` (``n x m``, orthonormal columns) of ``Delta(lam)``
-    at a root of multiplicity ``m``, by block inverse iteration from a point a rounding-level
-    distance off the root (``Delta(lam)`` itself may be exactly singular)."""
-    scale = prob.scale()
-    mu = lam + 1e-9 * scale * (1 + 0.5j) * max(1.0, abs(lam) / scale)
-    F = prob.factor(mu)
-    if F.singular:
-        return None
-    rng = np.random.default_rng(4321)
-    V = rng.standard_normal((prob.n, m)) + 0j
-    W = V.copy()
-    for _ in range(iters):
-        with np.errstate(over="ignore", invalid="ignore"):
-            V, W = F.solve(V), F.solve_H(W)
-        if not (np.all(np.isfinite(V)) and np.all(np.isfinite(W))):
-            return None
-        V, W = np.linalg.qr(V)[0], np.linalg.qr(W)[0]
-    return V, W
 
 
 class _Deflation:
@@ -870,18 +614,18 @@ class _Deflation:
             near = (lam.real > alpha - 0.5 * (Xb - alpha) - 0.1 * Yb and abs(lam.imag) < 1.5 * Yb)
             if not near:
                 continue
-            bases = _null_spaces(prob, lam, int(m))
+            bases = prob.null_spaces(lam, int(m))
             if bases is None:
                 continue
             V, W = bases
-            dV = prob.dmv(lam, V)
+            dV = prob.d_lam(lam, V)
             S = W.conj().T @ dV
             if not np.all(np.isfinite(S)):
                 continue
             smin = np.linalg.svd(S, compute_uv=False)[-1]
             if smin <= 1e-6 * np.linalg.norm(dV):
                 continue  # W^H Delta' V (nearly) singular: a Jordan chain, no simple pole to remove
-            U = np.linalg.solve(S, prob.dmv_H(lam, W).conj().T)  # S^{-1} W^H Delta'(lam)
+            U = np.linalg.solve(S, prob.d_lam(lam, W, adjoint=True).conj().T)  # S^{-1} W^H Delta'(lam)
             for VV, UU, rt in ([(V, U, lam)] if lam.imag == 0 else [(V, U, lam), (V.conj(), U.conj(), lam.conjugate())]):
                 V_all.append(VV)
                 U_all.append(UU)
@@ -1174,7 +918,7 @@ def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
         ph, _ = F.phase_logabs(prob.parity_cache)
         nph, nprobe = norm(lam, probes, F)
         with np.errstate(over="ignore", invalid="ignore"):  # huge near a root: a tiny step
-            Ym = F.solve(prob.dmv(lam, probes)) - nprobe - defl.principal(lam, probes)
+            Ym = F.solve(prob.d_lam(lam, probes)) - nprobe - defl.principal(lam, probes)
             fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=0)))
             tr = abs(np.mean(np.sum(probes.conj() * Ym, axis=0)))
         speed = fro + tr if np.isfinite(fro) else np.inf

@@ -1,0 +1,379 @@
+"""The characteristic-matrix kit: ``Delta(lam)``, its derivatives, factorisation, null vectors
+and backward error, in one place for every engine, margin, chart and criterion.
+
+The characteristic matrix of eq. (pintransdelayM) of the paper is
+
+    Delta(lam) = lam I + K - A exp(-lam tau_r) + c D exp(-lam tau_p),
+
+eq. (chpintransdelay), with ``K = diag(k)`` the in-degrees, ``A`` the (weighted) adjacency
+matrix and ``D = diag(d)`` the pinned nodes.  :class:`CharacteristicMatrix` holds these arrays
+once, in the storage best for factorising ``Delta`` (scipy.sparse CSC with a fixed pattern
+when ``A`` is sparse enough, dense otherwise), and is built from a
+:class:`~pinsym.model.PinnedNetwork` or from raw arrays (e.g. the reduced system
+``lam I + K_2 - A_22 e^{-lam tau_r}`` of Proposition 5).
+
+==========================================  ====================================================
+:meth:`CharacteristicMatrix.from_network`   the kit of a network
+:meth:`CharacteristicMatrix.from_arrays`    the kit of raw ``(k, A, d, c, tau_r, tau_p)``
+:meth:`~CharacteristicMatrix.with_delays`   the same arrays at other delays (no copying)
+:meth:`~CharacteristicMatrix.matrix`        ``Delta(lam)``
+:meth:`~CharacteristicMatrix.d_lam`         ``Delta'(lam) x`` (or ``Delta'(lam)^H x``)
+:meth:`~CharacteristicMatrix.d_delay`       ``(d Delta / d tau) x`` for ``tau_r`` or ``tau_p``
+:meth:`~CharacteristicMatrix.factor`        LU of ``Delta(lam)`` (:class:`LU`)
+:meth:`~CharacteristicMatrix.null_spaces`   right and left null bases at a root
+:meth:`~CharacteristicMatrix.null_vectors`  one right and one left null vector
+:meth:`~CharacteristicMatrix.backward_error` the normwise backward error of ``(lam, v)``
+:meth:`~CharacteristicMatrix.bound`         Gershgorin radius of the roots right of ``alpha``
+:meth:`~CharacteristicMatrix.box`           the numerical-range box of those roots
+:class:`LU`                                 one LU wrapper (dense or sparse): solves, ``det``
+==========================================  ====================================================
+
+Examples
+--------
+>>> import numpy as np
+>>> from pinsym.model import PinnedNetwork
+>>> net = PinnedNetwork(np.array([[1., -1.], [-1., 1.]]), pinned=[0], c=2.0)
+>>> kit = CharacteristicMatrix.from_network(net)
+>>> kit.matrix(0.0).real.tolist()
+[[3.0, -1.0], [-1.0, 1.0]]
+>>> lam = complex(-2 + np.sqrt(2))              # a root: eig(-(L + cD))
+>>> v, w = kit.null_vectors(lam)
+>>> kit.backward_error(lam, v) < 1e-15
+True
+"""
+
+from __future__ import annotations
+
+import copy
+import warnings
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+__all__ = ["CharacteristicMatrix", "LU", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY"]
+
+#: dense networks at least this large and at most this dense are factorised as sparse
+SPARSE_MIN_N = 40
+SPARSE_MAX_DENSITY = 0.1
+
+_TINY = np.finfo(float).tiny
+
+
+class LU:
+    """LU factorisation of one ``Delta(lam)``, dense (LAPACK) or sparse (SuperLU).
+
+    The sparse factorisation uses the symmetric minimum-degree ordering of ``A + A^T`` (the
+    pattern of ``A + I`` is that of a graph) with diagonal pivots preferred, as ``Delta`` is
+    diagonally dominant away from its roots.  ``singular`` is True when a pivot is exactly
+    zero (``Delta`` exactly singular: ``lam`` is a root); the solves then return NaN.
+    """
+
+    def __init__(self, M):
+        self.sparse = sp.issparse(M)
+        if self.sparse:
+            try:
+                self._f = spla.splu(sp.csc_matrix(M), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                                    options={"SymmetricMode": True})
+                self.singular = False
+            except RuntimeError:  # exactly singular
+                self._f = None
+                self.singular = True
+            return
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # an exactly singular Delta is reported by `singular`
+            self._lu, self._piv = sla.lu_factor(M, check_finite=False)
+        self._udiag = np.diagonal(self._lu)
+        self.singular = not np.all(self._udiag != 0)
+
+    def solve(self, b):
+        """``Delta(lam)^{-1} b`` (``b`` a vector or a block of columns)."""
+        if self.sparse:
+            if self._f is None:
+                return np.full(np.shape(b), np.nan, dtype=complex)
+            return self._f.solve(np.asarray(b, dtype=complex))
+        return sla.lu_solve((self._lu, self._piv), b, check_finite=False)
+
+    def solve_H(self, b):
+        """``Delta(lam)^{-H} b``."""
+        if self.sparse:
+            if self._f is None:
+                return np.full(np.shape(b), np.nan, dtype=complex)
+            return self._f.solve(np.asarray(b, dtype=complex), trans="H")
+        return sla.lu_solve((self._lu, self._piv), b, trans=2, check_finite=False)
+
+    def phase_logabs(self, cache=None):
+        """``arg det`` (mod 2 pi) and ``log |det|``; ``cache`` (a dict) keeps permutation parities."""
+        if self.sparse:
+            if self._f is None:
+                return 0.0, -np.inf
+            u = self._f.U.diagonal()
+            par = _perm_parity(self._f.perm_r, cache) + _perm_parity(self._f.perm_c, cache)
+            return np.angle(u).sum() + np.pi * par, np.log(np.abs(u)).sum()
+        swaps = np.count_nonzero(self._piv != np.arange(self._piv.size))
+        return (np.angle(self._udiag).sum() + np.pi * swaps, np.log(np.abs(self._udiag)).sum())
+
+
+class CharacteristicMatrix:
+    """``Delta(lam) = lam I + diag(k) - A e^{-lam tau_r} + c diag(d) e^{-lam tau_p}``.
+
+    Build it with :meth:`from_network` or :meth:`from_arrays`.
+
+    Attributes
+    ----------
+    n : int
+    k, d : ndarray
+        Diagonal of ``K`` (in-degrees) and of ``D`` (1 on pinned nodes), floats.
+    c, tau_r, tau_p : float
+    A : ndarray or scipy.sparse.csr_matrix
+    sparse : bool
+        Whether ``Delta`` is stored and factorised as sparse.
+    hermitian : bool
+        Whether ``A`` is symmetric.
+    rho : float
+        Bound of the numerical radius of ``A``: ``||A||_inf`` if symmetric, else
+        ``(||A||_1 + ||A||_inf) / 2``.
+    normA : float
+        ``||A||_inf``.
+    """
+
+    def __init__(self, k, A, d, c, tau_r, tau_p, *, sparse=None):
+        self.k = np.asarray(k, dtype=float).ravel()
+        self.n = self.k.size
+        self.d = np.asarray(d, dtype=float).ravel()
+        self.c, self.tau_r, self.tau_p = float(c), float(tau_r), float(tau_p)
+        nnz = A.nnz if sp.issparse(A) else np.count_nonzero(A)
+        if sparse is None:
+            sparse = sp.issparse(A) or (self.n >= SPARSE_MIN_N and nnz <= SPARSE_MAX_DENSITY * self.n ** 2)
+        self.sparse = bool(sparse)
+        if self.sparse:
+            self._sparse_layout(A)
+        else:
+            self.A = np.asarray(A.toarray() if sp.issparse(A) else A, dtype=float)
+            self._AH = self.A.T
+        absA = abs(self.A)
+        n1 = float(absA.sum(axis=0).max()) if self.n else 0.0
+        self.normA = float(absA.sum(axis=1).max()) if self.n else 0.0
+        if sp.issparse(self.A):
+            self.hermitian = (abs(self.A - self.A.T) > 0).nnz == 0
+        else:
+            self.hermitian = bool(np.array_equal(self.A, self.A.T))
+        # |w^H A w| <= numerical radius <= (||A||_1 + ||A||_inf) / 2; = rho(A) <= ||A||_inf if symmetric
+        self.rho = self.normA if self.hermitian else 0.5 * (n1 + self.normA)
+        self.parity_cache = {}
+
+    @classmethod
+    def from_network(cls, net):
+        """The kit of a :class:`~pinsym.model.PinnedNetwork`."""
+        return cls(net.degrees, net.A, net.pinned_mask, net.c, net.tau_r, net.tau_p)
+
+    @classmethod
+    def from_arrays(cls, k, A, d=None, c=0.0, tau_r=0.0, tau_p=0.0):
+        """The kit of raw arrays: ``k`` the diagonal of ``K``, ``A`` dense or sparse, ``d`` the
+        diagonal of ``D`` (default: no pinned node)."""
+        k = np.asarray(k, dtype=float).ravel()
+        d = np.zeros(k.size) if d is None else d
+        return cls(k, A, d, c, tau_r, tau_p)
+
+    def with_delays(self, tau_r=None, tau_p=None):
+        """The same arrays at other delays (a shallow copy: nothing is recomputed)."""
+        out = copy.copy(self)
+        if tau_r is not None:
+            out.tau_r = float(tau_r)
+        if tau_p is not None:
+            out.tau_p = float(tau_p)
+        return out
+
+    def with_delay(self, parameter, tau):
+        """:meth:`with_delays` for one delay by name (``"tau_r"`` or ``"tau_p"``)."""
+        return self.with_delays(**{parameter: tau})
+
+    # ---------------------------------------------------------------------- Delta and derivatives
+    def exps(self, lam):
+        """``(e^{-lam tau_r}, e^{-lam tau_p})``."""
+        return np.exp(-lam * self.tau_r), np.exp(-lam * self.tau_p)
+
+    def matrix(self, lam, er=None, ep=None):
+        """``Delta(lam)`` (CSC if sparse); ``er``, ``ep`` override the two exponentials."""
+        e_r, e_p = self.exps(lam)
+        er = e_r if er is None else er
+        ep = e_p if ep is None else ep
+        diag = lam + self.k + self.c * self.d * ep
+        if self.sparse:
+            data = (-er) * self._Adata
+            data[self._diagpos] = diag[self._dpos_order]
+            M = self._template.copy()
+            M.data = data
+            return M
+        M = (-er) * self.A.astype(complex)
+        M[np.diag_indices(self.n)] = diag
+        return M
+
+    def d_lam(self, lam, z, adjoint=False):
+        """``Delta'(lam) z`` (``Delta'(lam)^H z`` if ``adjoint``); ``z`` a vector or an ``(n, m)`` block.
+
+        ``Delta'(lam) = I + tau_r e^{-lam tau_r} A - c tau_p e^{-lam tau_p} D``.
+        """
+        er, ep = self.exps(lam)
+        diag = 1.0 - self.c * self.tau_p * self.d * ep
+        if adjoint:
+            diag, er = np.conj(diag), np.conj(er)
+        Az = (self._AH if adjoint else self.A) @ z
+        return (self.tau_r * er) * Az + (diag if np.ndim(z) == 1 else diag[:, None]) * z
+
+    def d_delay(self, lam, parameter, z):
+        """``(d Delta / d tau) z`` for ``parameter`` ``"tau_p"`` (``-c lam e^{-lam tau_p} D z``) or
+        ``"tau_r"`` (``lam e^{-lam tau_r} A z``)."""
+        er, ep = self.exps(lam)
+        if parameter == "tau_p":
+            dz = self.d * z if np.ndim(z) == 1 else self.d[:, None] * z
+            return -self.c * lam * ep * dz
+        return lam * er * (self.A @ z)
+
+    def delta0(self, lam, beta):
+        """The decoupled nodes ``lam + L_ii + beta + c d_i e^{-lam tau_p}`` (a vector)."""
+        return lam + self.k + beta + self.c * self.d * np.exp(-lam * self.tau_p)
+
+    def A_dense(self):
+        """``A`` as a dense array."""
+        return self.A.toarray() if sp.issparse(self.A) else self.A
+
+    # ---------------------------------------------------------------------- factorisation, vectors
+    def factor(self, lam, er=None, ep=None):
+        """:class:`LU` of ``Delta(lam)``."""
+        return LU(self.matrix(lam, er, ep))
+
+    def null_spaces(self, lam, m=1, iters=2):
+        """Right and left null bases ``V``, ``W`` (``n x m``, orthonormal columns) of ``Delta(lam)``
+        at a root of multiplicity ``m``, by block inverse iteration from a point a rounding-level
+        distance off the root (``Delta(lam)`` itself may be exactly singular); ``None`` if the
+        iteration breaks down."""
+        scale = self.scale()
+        mu = lam + 1e-9 * scale * (1 + 0.5j) * max(1.0, abs(lam) / scale)
+        F = self.factor(mu)
+        if F.singular:
+            return None
+        rng = np.random.default_rng(4321)
+        V = rng.standard_normal((self.n, m)) + 0j
+        W = V.copy()
+        for _ in range(iters):
+            with np.errstate(over="ignore", invalid="ignore"):
+                V, W = F.solve(V), F.solve_H(W)
+            if not (np.all(np.isfinite(V)) and np.all(np.isfinite(W))):
+                return None
+            V, W = np.linalg.qr(V)[0], np.linalg.qr(W)[0]
+        return V, W
+
+    def null_vectors(self, lam, iters=3):
+        """Unit right and left null vectors ``(v, w)`` of ``Delta(lam)`` near a simple root
+        (:meth:`null_spaces` with ``m = 1``); the exact null vectors of a dense copy if that
+        breaks down."""
+        bases = self.null_spaces(lam, 1, iters)
+        if bases is not None:
+            return bases[0][:, 0], bases[1][:, 0]
+        M = self.matrix(lam)
+        Md = M.toarray() if sp.issparse(M) else M
+        U, _, Vh = np.linalg.svd(Md)
+        return Vh[-1].conj().astype(complex), U[:, -1].astype(complex)
+
+    def backward_error(self, lam, v):
+        """Normwise backward error of the approximate eigenpair ``(lam, v)``,
+
+            ||Delta(lam) v||_inf / ((|lam| + ||K||_inf + |e^{-lam tau_r}| ||A||_inf
+                                     + c |e^{-lam tau_p}| ||D||_inf) ||v||_inf)
+
+        (Tisseur, Linear Algebra Appl. 309 (2000) 339-361, with infinity norms): the smallest
+        relative perturbation of the coefficient matrices that makes ``(lam, v)`` exact, up to a
+        factor ``n``.  Of order machine epsilon at a converged root.
+        """
+        er, ep = self.exps(lam)
+        dmax = float(self.d.max()) if self.n else 0.0
+        scale = abs(lam) + float(self.k.max()) + abs(er) * self.normA + self.c * abs(ep) * dmax
+        r = np.abs(self.matrix(lam) @ v).max() / max(np.abs(v).max(), _TINY)
+        return float(r / max(scale, _TINY))
+
+    # ---------------------------------------------------------------------- a-priori root region
+    def scale(self):
+        """``1 + max L_ii + c``: the natural size of the roots, for relative tolerances."""
+        return 1.0 + float(self.k.max()) + self.c
+
+    def bound(self, alpha):
+        """Gershgorin radius: every root with ``Re lam >= alpha`` has
+        ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``."""
+        with np.errstate(over="ignore"):
+            return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r))
+                                + self.c * self.d * np.exp(-alpha * self.tau_p)))
+
+    def box(self, alpha):
+        """``(X, Y)``: every root with ``Re lam >= alpha`` has ``Re lam <= X`` and ``|Im lam| <= Y``.
+
+        A root ``lam = x + i y`` with unit null vector ``w`` satisfies
+        ``lam = -kappa - c delta e^{-lam tau_p} + a e^{-lam tau_r}`` with ``kappa = w^H K w`` in
+        ``[min L_ii, max L_ii]``, ``delta = w^H D w`` in ``[0, 1]`` and ``a = w^H A w`` in the numerical
+        range of ``A`` (real for a symmetric ``A``).  Taking imaginary parts,
+        ``|y| <= g(|y|) = c e^{-alpha tau_p} min(1, |y| tau_p) + rho e^{-alpha tau_r} s(|y|)``, with
+        ``s = min(1, |y| tau_r)`` if ``A`` is symmetric and 1 otherwise; ``g`` is nondecreasing, so
+        the iterates ``Y <- g(Y)`` from ``Y = g(inf)`` stay upper bounds.  Real parts give
+        ``x <= -min L_ii + rho e^{-alpha tau_r} + c e^{-alpha tau_p} max_{|y| <= Y} max(0, -cos(y tau_p))``.
+        Both are capped by the Gershgorin radius :meth:`bound`.
+        """
+        R = self.bound(alpha)
+        pinned = self.c > 0 and bool(np.any(self.d))
+        with np.errstate(over="ignore"):
+            cp = self.c * np.exp(-alpha * self.tau_p) if pinned else 0.0
+            ar = self.rho * np.exp(-alpha * self.tau_r)
+        if not (np.isfinite(cp) and np.isfinite(ar)):
+            return R, R
+
+        def g(y):
+            return cp * min(1.0, y * self.tau_p) + ar * (min(1.0, y * self.tau_r) if self.hermitian else 1.0)
+
+        Y = cp + ar
+        for _ in range(200):
+            Yn = g(Y)
+            if Yn >= Y * (1 - 1e-12):
+                break
+            Y = Yn
+        Y = min(Y, R)
+        phase_p = Y * self.tau_p
+        worst = 0.0 if phase_p <= np.pi / 2 else (-np.cos(phase_p) if phase_p < np.pi else 1.0)
+        X = min(R, -float(self.k.min()) + ar + cp * worst)
+        return float(X), float(Y)
+
+    # ---------------------------------------------------------------------- internals
+    def _sparse_layout(self, A):
+        """CSC template of ``Delta`` on the pattern of ``A + I``, so that :meth:`matrix` only
+        writes the values."""
+        n = self.n
+        self.A = sp.csr_matrix(A, dtype=float)
+        P = (sp.csc_matrix(self.A) + sp.identity(n, format="csc")).tocsc()
+        P.sort_indices()
+        rows = P.indices
+        cols = np.repeat(np.arange(n), np.diff(P.indptr))
+        self._diagpos = np.flatnonzero(rows == cols)
+        self._Adata = np.asarray(sp.csc_matrix(self.A)[rows, cols]).ravel().astype(complex)
+        self._dpos_order = cols[self._diagpos]
+        self._template = sp.csc_matrix((np.zeros(P.nnz, complex), P.indices, P.indptr), shape=(n, n))
+        self._AH = self.A.T.tocsr()
+
+
+def _perm_parity(p, cache=None):
+    """Parity of a permutation, ``(n - #cycles) mod 2``; cycles found by pointer doubling."""
+    p = np.asarray(p, dtype=np.intp)
+    if cache is not None:
+        key = p.tobytes()
+        par = cache.get(key)
+        if par is None:
+            if len(cache) > 64:
+                cache.clear()
+            par = cache[key] = _perm_parity(p)
+        return par
+    n = p.size
+    low = np.arange(n)
+    q = p.copy()
+    for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))))):
+        low = np.minimum(low, low[q])
+        q = q[q]
+    cycles = np.count_nonzero(low == np.arange(n))
+    return (n - cycles) % 2
