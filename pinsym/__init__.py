@@ -16,7 +16,7 @@ from .errors import (AssumptionError, ConvergenceError, HypothesisViolation, Lap
 from .model import PinnedNetwork
 from .spectrum import (Root, characteristic_matrix, count_roots_right_of, dominant_root, is_stable,
                        refine, rightmost_roots, root_bound)
-from .criteria import (SinglePinBound, gershgorin_delay_bound, lambert_w_roots, large_c_limit,
+from .criteria import (SinglePinBound, SinglePinCurve, gershgorin_delay_bound, lambert_w_roots, large_c_limit,
                        single_pin_delay_bound, single_pin_delay_curve, single_pin_modal_weights,
                        small_c_coefficients, small_c_estimate, small_c_slope, tau_p_star)
 from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponent, simulate
@@ -32,7 +32,7 @@ __all__ = [
     "PinnedNetwork",
     "Root", "characteristic_matrix", "rightmost_roots", "dominant_root", "count_roots_right_of",
     "is_stable", "refine", "root_bound",
-    "gershgorin_delay_bound", "tau_p_star", "SinglePinBound", "single_pin_delay_bound",
+    "gershgorin_delay_bound", "tau_p_star", "SinglePinBound", "SinglePinCurve", "single_pin_delay_bound",
     "single_pin_delay_curve", "single_pin_modal_weights", "lambert_w_roots", "small_c_slope",
     "small_c_coefficients", "small_c_estimate", "large_c_limit",
     "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",

@@ -46,7 +46,7 @@ def real(name, value, *, minimum=None, strict=False, finite=True, keep_mpf=False
     name : str
         The parameter's name, for the message.
     value : object
-        A real number (Python, numpy or, with ``keep_mpf``, an mpmath ``mpf``).
+        A real number (Python, numpy or mpmath).
     minimum : float, optional
         Lower bound: ``value >= minimum`` (``value > minimum`` if ``strict``).
     strict : bool
@@ -65,12 +65,7 @@ def real(name, value, *, minimum=None, strict=False, finite=True, keep_mpf=False
     ParameterError
         If ``value`` is not a real number, or is out of range.
     """
-    kinds = (numbers.Real,)
-    if keep_mpf:
-        import mpmath as mp
-
-        kinds = (numbers.Real, mp.mpf)
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, kinds):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ParameterError(f"{name}: expected {_what(minimum, strict, finite)}, got {value!r} "
                              f"({type(value).__name__})")
     x = float(value)
@@ -79,7 +74,9 @@ def real(name, value, *, minimum=None, strict=False, finite=True, keep_mpf=False
         bad = x <= minimum if strict else x < minimum
     if bad:
         raise ParameterError(f"{name}: expected {_what(minimum, strict, finite)}, got {value!r}")
-    return value if keep_mpf and not isinstance(value, numbers.Real) else x
+    if keep_mpf and type(value).__name__ == "mpf":
+        return value
+    return x
 
 
 def complex_number(name, value):

@@ -35,7 +35,6 @@ References
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
 import mpmath as mp
@@ -43,12 +42,13 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.special
 
+from . import _validate as _v
 from . import symbolic as sy
 from .errors import AssumptionError, ConvergenceError, ParameterError, PinsymError
 
 __all__ = [
     "gershgorin_delay_bound", "tau_p_star",
-    "SinglePinBound", "single_pin_delay_bound", "single_pin_delay_curve",
+    "SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_curve",
     "single_pin_modal_weights",
     "lambert_w_roots",
     "small_c_slope", "small_c_coefficients", "small_c_estimate",
@@ -120,9 +120,9 @@ def gershgorin_delay_bound(c, l, dps=None):
     >>> round(gershgorin_delay_bound(1.0, 2.0), 10)
     0.9327524968
     """
-    c = _real("c", c, positive=True)
-    l = _real("l", l)
-    work = _dps(dps, default=30)
+    c = _v.real("c", c, minimum=0, strict=True, keep_mpf=True)
+    l = _v.real("l", l, minimum=0, keep_mpf=True)
+    work = _v.dps(dps, default=30)
     with mp.workdps(work + 10):
         cm, lm = mp.mpf(c), mp.mpf(l)
         H = mp.pi / (2 * cm) if lm == 0 else _gershgorin_tangency(cm, lm)
@@ -215,6 +215,76 @@ class SinglePinBound:
     reading: str
     dps: int
 
+    def __repr__(self):
+        return (f"SinglePinBound(tau_p={float(self.tau_p):.10g}, omega={float(self.omega):.10g}, "
+                f"|Z|={len(self.Z)}, pinned={self.pinned}, c={self.c:g}, reading={self.reading!r}, "
+                f"dps={self.dps})")
+
+
+@dataclass(frozen=True, repr=False)
+class SinglePinCurve:
+    """Result of :func:`single_pin_delay_curve`: ``tau_p^M(c)`` as float arrays.
+
+    Attributes
+    ----------
+    c, tau_p, omega, tau_p_paper : ndarray of float
+        The pinning strengths and, for each, ``tau_p^M``, its crossing frequency and eq.
+        (tauPP) as printed (see :class:`SinglePinBound`).
+    max_z_is_min, unique_root_proved : ndarray of bool
+    pinned : int
+    reading : str
+    dps : int
+    bounds : tuple of SinglePinBound
+        The full results in ``dps`` digits; the curve is also a sequence of them
+        (``curve[i]``, ``len(curve)``, iteration), as it was a list before.
+    """
+
+    c: np.ndarray
+    tau_p: np.ndarray
+    omega: np.ndarray
+    tau_p_paper: np.ndarray
+    max_z_is_min: np.ndarray
+    unique_root_proved: np.ndarray
+    pinned: int
+    reading: str
+    dps: int
+    bounds: tuple
+
+    @classmethod
+    def from_bounds(cls, bounds, pinned, reading, dps):
+        """The curve of a sequence of :class:`SinglePinBound`."""
+        def arr(name, dtype=float):
+            return np.array([getattr(b, name) for b in bounds], dtype=dtype)
+
+        return cls(c=arr("c"), tau_p=arr("tau_p"), omega=arr("omega"), tau_p_paper=arr("tau_p_paper"),
+                   max_z_is_min=arr("max_z_is_min", bool), unique_root_proved=arr("unique_root_proved", bool),
+                   pinned=int(pinned), reading=reading, dps=int(dps), bounds=tuple(bounds))
+
+    def __len__(self):
+        return len(self.bounds)
+
+    def __getitem__(self, i):
+        return self.bounds[i]
+
+    def __iter__(self):
+        return iter(self.bounds)
+
+    def __repr__(self):
+        if not len(self):
+            return f"SinglePinCurve(empty, pinned={self.pinned})"
+        return (f"SinglePinCurve({len(self)} points, c in [{self.c.min():g}, {self.c.max():g}], "
+                f"tau_p^M in [{self.tau_p.min():.6g}, {self.tau_p.max():.6g}], pinned={self.pinned}, "
+                f"reading={self.reading!r})")
+
+    def plot(self, ax=None, **kwargs):
+        """Draw ``tau_p^M`` against ``c`` on ``ax`` (default: the current axes); returns ``ax``."""
+        import matplotlib.pyplot as plt
+
+        ax = plt.gca() if ax is None else ax
+        kwargs.setdefault("label", r"$\tau_p^M$")
+        ax.plot(self.c, self.tau_p, **kwargs)
+        return ax
+
 
 def single_pin_modal_weights(net, reading="derived", eig_dps=None):
     """Eigenvalues ``theta_i`` of ``L`` and the weights ``xi_i zeta_i`` of (chsing).
@@ -256,12 +326,11 @@ def single_pin_modal_weights(net, reading="derived", eig_dps=None):
     """
     if net.m != 1:
         raise AssumptionError(f"exactly one pinned node is needed; got pinned = {list(net.pinned)}")
-    if reading not in ("derived", "printed"):
-        raise ParameterError(f"reading: expected 'derived' or 'printed', got {reading!r}")
+    _v.choice("reading", reading, ("derived", "printed"))
     q = net.pinned[0]
     L = _dense(net)
     if eig_dps is not None:
-        return _modal_weights_mp(L, q, reading, _dps(eig_dps, default=30))
+        return _modal_weights_mp(L, q, reading, _v.dps(eig_dps, default=30))
     symmetric = np.array_equal(L, L.T)
     if symmetric:
         th, V = np.linalg.eigh(L)
@@ -357,7 +426,7 @@ def single_pin_delay_bound(net, dps=30, reading="derived", eig_dps=None):
     """
     _check_single_pin(net)
     th, wt = single_pin_modal_weights(net, reading=reading, eig_dps=eig_dps)
-    dps = _dps(dps, default=30)
+    dps = _v.dps(dps, default=30)
     prep = _single_pin_prepare(_group_modes(th, wt), dps)
     return _single_pin_solve(prep, net.c, dps, net.pinned[0], reading)
 
@@ -367,25 +436,35 @@ def single_pin_delay_curve(net, cs, dps=30, reading="derived", eig_dps=None):
 
     Returns
     -------
-    list of SinglePinBound
+    SinglePinCurve
+        Float arrays ``c``, ``tau_p``, ``omega``, ...; also a sequence of the
+        :class:`SinglePinBound` of each ``c``.
+
+    See Also
+    --------
+    single_pin_delay_bound : one value of ``c``.
+    pinsym.delay_margin : the exact first crossing, to compare with.
 
     Examples
     --------
     >>> import networkx as nx
     >>> from pinsym import PinnedNetwork
     >>> net = PinnedNetwork.from_graph(nx.path_graph(4), pinned=[0], c=1.0)
-    >>> [round(float(r.tau_p), 6) for r in single_pin_delay_curve(net, [0.5, 1.0, 2.0])]
+    >>> curve = single_pin_delay_curve(net, [0.5, 1.0, 2.0])
+    >>> np.round(curve.tau_p, 6).tolist()
     [13.038554, 3.845478, 1.23376]
+    >>> curve
+    SinglePinCurve(3 points, c in [0.5, 2], tau_p^M in [1.23376, 13.0386], pinned=0, reading='derived')
     """
     _check_single_pin(net)
     th, wt = single_pin_modal_weights(net, reading=reading, eig_dps=eig_dps)
-    dps = _dps(dps, default=30)
+    dps = _v.dps(dps, default=30)
     prep = _single_pin_prepare(_group_modes(th, wt), dps)
     out = []
     for cval in cs:
-        cval = _real("c", cval, positive=True)
+        cval = _v.real("c", cval, minimum=0, strict=True, keep_mpf=True)
         out.append(_single_pin_solve(prep, cval, dps, net.pinned[0], reading))
-    return out
+    return SinglePinCurve.from_bounds(out, net.pinned[0], reading, dps)
 
 
 def lambert_w_roots(net, branches=range(-3, 4), dps=None):
@@ -444,7 +523,7 @@ def lambert_w_roots(net, branches=range(-3, 4), dps=None):
     branches = [int(b) for b in branches]
     M = _dense_A(net) - net.c * np.diag(net.pinned_mask)
     if dps is not None:
-        return _lambert_w_roots_mp(M, l, tau, branches, _dps(dps, default=30))
+        return _lambert_w_roots_mp(M, l, tau, branches, _v.dps(dps, default=30))
     mus = np.linalg.eigvals(M).astype(complex)
     mus = mus[np.lexsort((-mus.imag, -mus.real))]
     out = np.full((len(branches), net.n), np.nan, dtype=complex)
@@ -601,8 +680,9 @@ def large_c_limit(net, method="positive"):
     A22 = _dense_A(net)[np.ix_(free, free)]
     tau = net.tau_r
     if method == "engine":
+        from ._delta import CharacteristicMatrix
         from .spectrum import dominant_root  # lazy: the engine is optional here
-        return complex(dominant_root(_ReducedProblem(K2, A22, tau)).value)
+        return complex(dominant_root(CharacteristicMatrix.from_arrays(K2, A22, tau_r=tau)).value)
     if method != "positive":
         raise ParameterError(f"method: expected 'positive' or 'engine', got {method!r}")
 
@@ -920,43 +1000,6 @@ def _check_small_c(net):
     if len(comps) != 1 or len(comps[0]) != net.n:
         raise AssumptionError("Proposition 4 needs a strongly connected graph; the source "
                               f"components are {comps[:5]}")
-
-
-class _ReducedProblem:
-    """Duck-typed stand-in for a PinnedNetwork whose ``Delta = lam I + K2 - A22 e^{-lam tau_r}``."""
-
-    def __init__(self, K2, A22, tau_r):
-        self.n = len(K2)
-        self.degrees = np.asarray(K2)
-        self.K = np.diag(K2)
-        self.A = np.asarray(A22)
-        self.L = self.K - self.A
-        self.D = np.zeros_like(self.A)
-        self.pinned_mask = np.zeros(self.n)
-        self.pinned = ()
-        self.m = 0
-        self.c = 0.0
-        self.tau_r = float(tau_r)
-        self.tau_p = 0.0
-        self.is_sparse = False
-
-
-def _real(name, value, positive=False):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, mp.mpf)):
-        raise ParameterError(f"{name}: expected a real number, got {value!r} ({type(value).__name__})")
-    x = float(value)
-    if not np.isfinite(x) or x < 0 or (positive and x == 0):
-        raise ParameterError(f"{name}: expected a finite real number {'>' if positive else '>='} 0, "
-                             f"got {value!r}")
-    return value if isinstance(value, mp.mpf) else x
-
-
-def _dps(dps, default):
-    if dps is None:
-        return default
-    if isinstance(dps, bool) or not isinstance(dps, numbers.Integral) or dps < 15:
-        raise ParameterError(f"dps: expected an integer >= 15, got {dps!r}")
-    return int(dps)
 
 
 def _dense(net):

@@ -34,6 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from . import _validate as _v
 from .errors import HypothesisViolation, LaplacianError, ParameterError, PinnedSetError
 
 __all__ = ["PinnedNetwork", "LAPLACIAN_RTOL"]
@@ -89,9 +90,9 @@ class PinnedNetwork:
         n = L.shape[0]
         object.__setattr__(self, "_L", L)
         object.__setattr__(self, "_pinned", _validate_pinned(pinned, n))
-        object.__setattr__(self, "_c", _validate_scalar("c", c))
-        object.__setattr__(self, "_tau_r", _validate_scalar("tau_r", tau_r))
-        object.__setattr__(self, "_tau_p", _validate_scalar("tau_p", tau_p))
+        object.__setattr__(self, "_c", _v.real("c", c, minimum=0))
+        object.__setattr__(self, "_tau_r", _v.real("tau_r", tau_r, minimum=0))
+        object.__setattr__(self, "_tau_p", _v.real("tau_p", tau_p, minimum=0))
         if nodes is not None:
             nodes = tuple(nodes)
             if len(nodes) != n:
@@ -326,16 +327,6 @@ class PinnedNetwork:
 
 
 # ---------------------------------------------------------------------- validation helpers
-def _validate_scalar(name, value):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name}: expected a finite real number >= 0, got {value!r} "
-                             f"({type(value).__name__})")
-    x = float(value)
-    if not np.isfinite(x) or x < 0:
-        raise ParameterError(f"{name}: expected a finite real number >= 0, got {value!r}")
-    return x
-
-
 def _validate_pinned(pinned, n):
     if isinstance(pinned, (str, bytes)) or not hasattr(pinned, "__iter__"):
         raise PinnedSetError(f"pinned: expected an iterable of node indices, got {pinned!r}")

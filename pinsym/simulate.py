@@ -22,13 +22,13 @@ Examples
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 import scipy.sparse as sp
 
+from . import _validate as _v
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt"]
@@ -252,9 +252,9 @@ def simulate(net, t_end, dt=None, history=None, s=0.0, store_every=1):
     True
     """
     _check_net(net)
-    t_end = _positive("t_end", t_end)
-    s = _finite("s", s)
-    store_every = _positive_int("store_every", store_every)
+    t_end = _v.real("t_end", t_end, minimum=0, strict=True)
+    s = _v.real("s", s)
+    store_every = _v.integer("store_every", store_every, minimum=1)
     dt = _check_dt(net, dt)
     hist = _History(history, net.n, s, default=1.0)
     nsteps = max(1, math.ceil(t_end / dt * (1 - GRID_RTOL)))
@@ -374,17 +374,17 @@ def lyapunov_exponent(net, t_end=None, dt=None, *, seed=0, rtol=1e-3, atol=1e-4,
     """
     _check_net(net)
     dt = _check_dt(net, dt)
-    rtol = _finite("rtol", rtol, nonneg=True)
-    atol = _finite("atol", atol, nonneg=True)
+    rtol = _v.real("rtol", rtol, minimum=0)
+    atol = _v.real("atol", atol, minimum=0)
     if rtol == 0 and atol == 0:
         raise ParameterError("atol: rtol and atol cannot both be 0")
-    discard = _finite("discard", discard, nonneg=True)
+    discard = _v.real("discard", discard, minimum=0)
     if discard >= 1:
         raise ParameterError(f"discard: expected a fraction in [0, 1), got {discard!r}")
-    batches = _positive_int("batches", batches)
+    batches = _v.integer("batches", batches, minimum=1)
     if batches < 2:
         raise ParameterError(f"batches: expected an integer >= 2, got {batches!r}")
-    max_steps = _positive_int("max_steps", max_steps)
+    max_steps = _v.integer("max_steps", max_steps, minimum=1)
 
     tau_m = net.max_delay
     if tau_m == 0:
@@ -394,10 +394,10 @@ def lyapunov_exponent(net, t_end=None, dt=None, *, seed=0, rtol=1e-3, atol=1e-4,
     M = max(1, round(tau_m / dt))
     seg_len = M * dt
     if t_end is not None:
-        t_end = _positive("t_end", t_end)
+        t_end = _v.real("t_end", t_end, minimum=0, strict=True)
         targets = [max(1, math.ceil(t_end / seg_len * (1 - GRID_RTOL)))]
     else:
-        t_max = max_steps * dt if t_max is None else _positive("t_max", t_max)
+        t_max = max_steps * dt if t_max is None else _v.real("t_max", t_max, minimum=0, strict=True)
         cap = max(1, min(int(t_max / seg_len), max_steps // M))
         targets = []
         N = min(400, cap)
@@ -764,31 +764,6 @@ def _summarise(logs, seg_len, dt, discard, batches, rtol, atol):
 
 
 # ---------------------------------------------------------------------- validation
-def _finite(name, value, nonneg=False):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name}: expected a finite real number, got {value!r} ({type(value).__name__})")
-    x = float(value)
-    if not math.isfinite(x) or (nonneg and x < 0):
-        kind = "finite real number >= 0" if nonneg else "finite real number"
-        raise ParameterError(f"{name}: expected a {kind}, got {value!r}")
-    return x
-
-
-def _positive(name, value):
-    x = _finite(name, value)
-    if x <= 0:
-        raise ParameterError(f"{name}: expected a finite real number > 0, got {value!r}")
-    return x
-
-
-def _positive_int(name, value):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise ParameterError(f"{name}: expected an integer >= 1, got {value!r} ({type(value).__name__})")
-    if value < 1:
-        raise ParameterError(f"{name}: expected an integer >= 1, got {value!r}")
-    return int(value)
-
-
 def _check_net(net):
     from .model import PinnedNetwork
 
@@ -799,7 +774,7 @@ def _check_net(net):
 def _check_dt(net, dt):
     if dt is None:
         return default_dt(net)
-    dt = _positive("dt", dt)
+    dt = _v.real("dt", dt, minimum=0, strict=True)
     taus = [t for t in (net.tau_r, net.tau_p) if t > 0]
     if taus and dt > min(taus) * (1 + GRID_RTOL):
         raise ParameterError(f"dt: {dt!r} exceeds the smallest positive delay {min(taus)!r}; the method "

@@ -312,7 +312,7 @@ class _Problem(CharacteristicMatrix):
     certificate's low-rank factorisation built on first use."""
 
     def __init__(self, net):
-        kit = CharacteristicMatrix.from_network(net)
+        kit = net if isinstance(net, CharacteristicMatrix) else CharacteristicMatrix.from_network(net)
         self.__dict__.update(kit.__dict__)
         self._lowrank = None
 
