@@ -20,6 +20,7 @@ import numpy as np
 
 from pinsym import PinnedNetwork
 from pinsym import criteria as cr
+import pinsym.criteria.single_pin  # noqa: F401  (cr.single_pin)
 
 
 def _timeit(f, repeat=5):
@@ -49,7 +50,7 @@ def naive_H(c, l, N=20001):
 
 def naive_tau_pM(net, dps=30, N=2000):
     th, wt = cr.single_pin_modal_weights(net)
-    th_m, W = cr._group_modes(th, wt)
+    th_m, W = cr.single_pin._group_modes(th, wt)
     with mp.workdps(dps + 10):
         cv = mp.mpf(net.c)
 

@@ -1,31 +1,14 @@
-"""The stability criteria and asymptotics of Lu & Atay [1]_ as functions of a network.
+"""Pinning a single node (Section IV of Lu & Atay [1]_): Proposition single_pin_thm1
+(Proposition single_pin_thm2 is in :mod:`pinsym.criteria.lambert`).
 
 =================================  ==========================================================
-:func:`gershgorin_delay_bound`     ``H(c, l)`` behind Proposition 1 (eqs. F, taup)
-:func:`tau_p_star`                 Proposition 1's ``tau_p^*`` = min over pinned nodes of ``H``
 :func:`single_pin_delay_bound`     Proposition single_pin_thm1: ``tau_p^M``, ``omega``, ``Z``
 :func:`single_pin_delay_curve`     the same for many ``c`` (modal data computed once)
 :func:`single_pin_modal_weights`   eigenvalues ``theta_i`` and weights ``xi_i zeta_i`` of (chsing)
-:func:`lambert_w_roots`            Proposition single_pin_thm2 (``tau_r = tau_p``, ``L_ii = l``)
-:func:`small_c_slope`              ``lambda_1^1`` of eqs. (lambda11), (approxc)
-:func:`small_c_coefficients`       ``(lambda_1^1, lambda_1^2)``, the second order not in [1]_
-:func:`small_c_estimate`           eq. (est), optionally to second order
-:func:`large_c_limit`              Proposition 5: dominant root of (large_c_equ)
+:class:`SinglePinBound`            one ``tau_p^M`` with its secular roots, in ``dps`` digits
+:class:`SinglePinCurve`            ``tau_p^M(c)`` as float arrays
 =================================  ==========================================================
 
-The formulas are derived and checked against the paper in :mod:`pinsym.symbolic`.
-
-Examples
---------
->>> import networkx as nx
->>> from pinsym import PinnedNetwork
->>> from pinsym.criteria import gershgorin_delay_bound, single_pin_delay_bound
->>> round(gershgorin_delay_bound(1.0, 0.0), 12)          # l = 0: H = pi / (2 c)
-1.570796326795
->>> net = PinnedNetwork.from_graph(nx.path_graph(2), pinned=[0], c=1.0)
->>> r = single_pin_delay_bound(net, dps=20)
->>> float(r.tau_p)    # c**2 (z + 1) = z (z + 4), tau = acos(-c/(z + 4)) / sqrt(z)
-3.28095861998...
 
 References
 ----------
@@ -39,131 +22,29 @@ from dataclasses import dataclass
 
 import mpmath as mp
 import numpy as np
-import scipy.linalg as sla
-import scipy.special
 
-from . import _validate as _v
-from . import symbolic as sy
-from .errors import AssumptionError, ConvergenceError, ParameterError, PinsymError
+from .. import _validate as _v
+from ..errors import AssumptionError, ConvergenceError, ParameterError, PinsymError
+from ._common import dense_L, left_perron
 
-__all__ = [
-    "gershgorin_delay_bound", "tau_p_star",
-    "SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_curve",
-    "single_pin_modal_weights",
-    "lambert_w_roots",
-    "small_c_slope", "small_c_coefficients", "small_c_estimate",
-    "large_c_limit",
-]
+__all__ = ["SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_curve",
+           "single_pin_modal_weights"]
 
-#: Scan points of the Gershgorin band (only seeds: every discrete local minimum is refined).
-GERSHGORIN_SCAN = 96
+
 #: Eigenvalues of ``L`` closer than ``GROUP_RTOL * max(1, max theta)`` are one mode of (chsing).
 GROUP_RTOL = 1e-9
+
+
 #: Modal weights below this (they sum to 1) are modes that vanish on the pinned node.
 WEIGHT_ATOL = 1e-13
+
+
 #: ``max |Im theta| / max(1, max |theta|)`` above which ``L`` has no real spectrum.
 REAL_SPECTRUM_RTOL = 1e-9
+
+
 #: Condition number of the eigenvector matrix above which ``L`` is taken as not diagonalisable.
 DIAGONALISABLE_COND = 1e12
-
-
-def gershgorin_delay_bound(c, l, dps=None):
-    """``H(c, l)``: the smallest ``tau > 0`` at which ``min_omega F(omega, c, l, tau) = 0``.
-
-    Parameters
-    ----------
-    c : float
-        Pinning strength, ``> 0``.
-    l : float
-        In-degree ``L_ii`` of the pinned node, ``>= 0``.
-    dps : int, optional
-        Decimal digits.  Default: computed at 30 digits and returned as a ``float``; with
-        ``dps`` given, an ``mpmath.mpf`` accurate to about ``dps`` digits.
-
-    Returns
-    -------
-    float or mpmath.mpf
-
-    Raises
-    ------
-    ParameterError
-        If ``c <= 0``, ``l < 0`` or ``dps`` is not an integer ``>= 15``.
-    ConvergenceError
-        If the tangency could not be refined (not expected).
-
-    Notes
-    -----
-    Eq. (taup) of [1]_ writes a ``sup``; the proof of Proposition 1 needs the first ``tau`` at
-    which ``F`` of eq. (F) touches zero, which is what is computed.  For fixed ``omega``,
-    ``F = c**2 + omega**2 + 2 c R cos(omega tau + phi)`` (``R = sqrt(l**2 + omega**2)``,
-    ``phi = atan2(omega, l)``) first vanishes at ``tau_1(omega)``
-    (:func:`pinsym.symbolic.gershgorin_first_zero`), which exists only on the band
-    ``(omega**2 - c**2)**2 <= 4 c**2 l**2``; outside it ``F > 0`` for every ``tau``
-    (so also outside the cruder ``(|omega| - c)**2 > 2 c l``).  Hence
-    ``H = min_band tau_1``.  Towards both band edges ``tau_1`` rises with infinite slope
-    (``acos`` at ``-1``), and at ``omega -> 0`` it tends to ``+inf``, so the minimum is
-    interior, where ``F = dF/domega = 0`` (the tangency).  A scan of ``tau_1`` at the working
-    precision (``GERSHGORIN_SCAN`` points of the band) seeds :func:`mpmath.findroot` on the
-    tangency system at every discrete local minimum (at most 4); a Newton result is accepted
-    only inside the seed's grid cell, with ``d2F/domega2 >= 0``, below the scanned value and
-    equal to ``tau_1`` there (the *first* zero), otherwise golden-section search on ``tau_1``
-    in that cell is used.  The smallest value is returned.  (In our checks ``tau_1`` had a
-    single minimum on the band for ``c, l`` in ``[1e-3, 1e3]``.)  ``l = 0`` gives
-    ``pi / (2 c)`` exactly.
-
-    Examples
-    --------
-    >>> import mpmath as mp
-    >>> with mp.workdps(30):
-    ...     print(gershgorin_delay_bound(2, 0, dps=30) - mp.pi / 4)
-    0.0
-    >>> round(gershgorin_delay_bound(1.0, 2.0), 10)
-    0.9327524968
-    """
-    c = _v.real("c", c, minimum=0, strict=True, keep_mpf=True)
-    l = _v.real("l", l, minimum=0, keep_mpf=True)
-    work = _v.dps(dps, default=30)
-    with mp.workdps(work + 10):
-        cm, lm = mp.mpf(c), mp.mpf(l)
-        H = mp.pi / (2 * cm) if lm == 0 else _gershgorin_tangency(cm, lm)
-    if dps is None:
-        return float(H)
-    with mp.workdps(dps):
-        return +H
-
-
-def tau_p_star(net, dps=None):
-    """Proposition 1's ``tau_p^*``: ``min_{i pinned} H(c, L_ii)``; stable for ``tau_p < tau_p^*``.
-
-    Parameters
-    ----------
-    net : PinnedNetwork
-    dps : int, optional
-        As in :func:`gershgorin_delay_bound`.
-
-    Raises
-    ------
-    AssumptionError
-        If no node is pinned, or hypothesis (H) fails.
-    ParameterError
-        If ``net.c == 0``.
-
-    Examples
-    --------
-    >>> import networkx as nx
-    >>> from pinsym import PinnedNetwork
-    >>> net = PinnedNetwork.from_graph(nx.star_graph(3), pinned=[0, 1], c=1.0)
-    >>> tau_p_star(net) == gershgorin_delay_bound(1.0, 3.0)     # the hub has degree 3
-    True
-    """
-    if net.m == 0:
-        raise AssumptionError("Proposition 1 needs at least one pinned node; got pinned = ()")
-    if not net.satisfies_H():
-        raise AssumptionError("Proposition 1 needs hypothesis (H): the source components "
-                              f"{net.unpinned_source_components()} have no pinned node")
-    degrees = sorted({float(net.degrees[i]) for i in net.pinned})
-    vals = [gershgorin_delay_bound(net.c, d, dps=dps) for d in degrees]
-    return min(vals)
 
 
 @dataclass(frozen=True)
@@ -328,7 +209,7 @@ def single_pin_modal_weights(net, reading="derived", eig_dps=None):
         raise AssumptionError(f"exactly one pinned node is needed; got pinned = {list(net.pinned)}")
     _v.choice("reading", reading, ("derived", "printed"))
     q = net.pinned[0]
-    L = _dense(net)
+    L = dense_L(net)
     if eig_dps is not None:
         return _modal_weights_mp(L, q, reading, _v.dps(eig_dps, default=30))
     symmetric = np.array_equal(L, L.T)
@@ -352,7 +233,7 @@ def single_pin_modal_weights(net, reading="derived", eig_dps=None):
     order = np.argsort(th)
     th, wt = th[order], wt[order]
     if reading == "printed":
-        psi = _left_perron(L)
+        psi = left_perron(L)
         rest = list(th[1:])
         th = np.array(rest[:q] + [th[0]] + rest[q:])
         wt = psi
@@ -465,316 +346,6 @@ def single_pin_delay_curve(net, cs, dps=30, reading="derived", eig_dps=None):
         cval = _v.real("c", cval, minimum=0, strict=True, keep_mpf=True)
         out.append(_single_pin_solve(prep, cval, dps, net.pinned[0], reading))
     return SinglePinCurve.from_bounds(out, net.pinned[0], reading, dps)
-
-
-def lambert_w_roots(net, branches=range(-3, 4), dps=None):
-    """Characteristic roots ``lam = W_k(mu tau e^{l tau}) / tau - l`` (Proposition single_pin_thm2).
-
-    For ``tau_r = tau_p = tau`` and ``L_ii = l`` for all ``i``,
-    ``Delta(lam) = (lam + l) I - (A - c D) e^{-lam tau}``, so ``det Delta = 0`` iff
-    ``lam + l = mu e^{-lam tau}`` for an eigenvalue ``mu`` of ``A - c D``, i.e.
-    ``tau (lam + l) e^{tau (lam + l)} = mu tau e^{l tau}``.  Works for any pinned set and any
-    ``A - c D`` (triangularisation; no diagonalisability needed).  For one pinned node the
-    numbers ``s = mu tau e^{l tau}`` are the solutions of (eqnx22): ``e^{-l tau} s / tau = mu``
-    makes ``1 + c sum_k w_k / (mu + theta_k - l) = 0``, i.e. ``mu - l`` is an eigenvalue of
-    ``-(L + c D)`` (modes vanishing at the pinned node drop out of (eqnx22) but remain roots).
-
-    Parameters
-    ----------
-    net : PinnedNetwork
-    branches : iterable of int
-        Lambert-W branches ``k``.
-    dps : int, optional
-        Compute ``eig(A - c D)`` with :func:`mpmath.eig` and the roots with the lambdified
-        :func:`pinsym.symbolic.lambert_root` at this precision (an object array of ``mpc``).
-
-    Returns
-    -------
-    numpy.ndarray, complex (object of ``mpc`` with ``dps``), shape ``(len(branches), n)``
-        ``roots[b, i]`` for branch ``branches[b]`` and ``mu_i`` (sorted by decreasing real part,
-        then imaginary part).  The principal branch holds the rightmost root of each ``mu``.
-        If ``tau = 0`` the roots are ``mu - l`` (branch-0 row; other rows ``nan``).  ``mu = 0``
-        (e.g. a Laplacian mode vanishing on the pinned nodes) gives a root ``-l`` on branch 0
-        only: the other rows are ``-inf``, or large negative finite numbers when rounding makes
-        ``mu`` a tiny nonzero number (use ``dps`` to tell them apart).
-
-    Raises
-    ------
-    AssumptionError
-        If ``tau_r != tau_p`` or the in-degrees ``L_ii`` are not all equal.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from pinsym import PinnedNetwork
-    >>> net = PinnedNetwork(np.zeros((1, 1)), pinned=[0], c=1.0, tau_r=1.0, tau_p=1.0)
-    >>> complex(lambert_w_roots(net, branches=[0])[0, 0])          # W_0(-1): y' = -y(t - 1)
-    (-0.318131505204764...+1.33723570143068...j)
-    """
-    tau = net.tau_p
-    if abs(net.tau_r - tau) > 1e-12 * max(1.0, tau):
-        raise AssumptionError("Proposition single_pin_thm2 needs tau_r = tau_p; got "
-                              f"tau_r = {net.tau_r!r}, tau_p = {tau!r}")
-    deg = net.degrees
-    l = float(deg.mean())
-    if deg.max() - deg.min() > 1e-12 * max(1.0, abs(l)):
-        raise AssumptionError("Proposition single_pin_thm2 needs a normalised Laplacian, L_ii = l for "
-                              f"all i; got degrees from {deg.min()!r} to {deg.max()!r}")
-    branches = [int(b) for b in branches]
-    M = _dense_A(net) - net.c * np.diag(net.pinned_mask)
-    if dps is not None:
-        return _lambert_w_roots_mp(M, l, tau, branches, _v.dps(dps, default=30))
-    mus = np.linalg.eigvals(M).astype(complex)
-    mus = mus[np.lexsort((-mus.imag, -mus.real))]
-    out = np.full((len(branches), net.n), np.nan, dtype=complex)
-    if tau == 0:
-        for r, b in enumerate(branches):
-            if b == 0:
-                out[r] = mus - l
-        return out
-    arg = mus * tau * np.exp(l * tau)
-    for r, b in enumerate(branches):
-        with np.errstate(all="ignore"):
-            out[r] = scipy.special.lambertw(arg, k=b) / tau - l
-    return out
-
-
-def small_c_coefficients(net):
-    """``(lambda_1^1, lambda_1^2)``: ``lambda_1(c) = lambda_1^1 c + lambda_1^2 c**2 + O(c**3)``.
-
-    ``lambda_1^1 = -psi^T D phi / (1 + tau_r psi^T A phi)`` (eq. lambda11) and the second-order
-    coefficient derived in :func:`pinsym.symbolic.small_c_coefficients`,
-    ``lambda_1^2 = [psi^T B L^# B phi + (lambda_1^1 tau_r)**2 psi^T A phi / 2
-    + lambda_1^1 tau_p psi^T D phi] / (1 + tau_r psi^T A phi)``, ``B = lambda_1^1 tau_r A + D``,
-    ``phi = 1``, ``psi`` the left null vector of ``L`` with ``psi^T phi = 1``, ``L^#`` the group
-    inverse.  ``net.c`` is not used.
-
-    Raises
-    ------
-    AssumptionError
-        If no node is pinned or the graph is not strongly connected (Proposition 4).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from pinsym import PinnedNetwork
-    >>> net = PinnedNetwork(np.zeros((1, 1)), pinned=[0], tau_p=0.5)   # y' = -c y(t - 1/2)
-    >>> small_c_coefficients(net)
-    (-1.0, -0.5)
-    """
-    _check_small_c(net)
-    L = _dense(net)
-    A = _dense_A(net)
-    n = net.n
-    d = np.asarray(net.pinned_mask, dtype=float)
-    phi = np.ones(n)
-    psi = _left_perron(L)
-    pDp, pAp = psi @ d, psi @ (A @ phi)
-    den = 1 + net.tau_r * pAp
-    lam1 = -pDp / den
-    Bphi = lam1 * net.tau_r * (A @ phi) + d
-    x = np.linalg.solve(L + np.outer(phi, psi), Bphi)
-    x -= phi * (psi @ Bphi)                       # L^# B phi
-    quad = psi @ (lam1 * net.tau_r * (A @ x) + d * x)  # psi^T B L^# B phi
-    lam2 = (quad + lam1**2 * net.tau_r**2 * pAp / 2 + lam1 * net.tau_p * pDp) / den
-    return float(lam1), float(lam2)
-
-
-def small_c_slope(net):
-    """``lambda_1^1`` of eqs. (lambda11)/(approxc): ``lambda_1(c) = lambda_1^1 c + o(c)``.
-
-    (lambda11) prints ``psi^T A phi`` in the denominator and (approxc) ``psi^T K phi``; they are
-    equal because ``psi^T L phi = 0``.  For directed graphs ``psi`` is the left Perron vector
-    (``psi^T phi = 1``, ``phi = 1``).
-
-    Examples
-    --------
-    >>> import networkx as nx
-    >>> from pinsym import PinnedNetwork
-    >>> net = PinnedNetwork.from_graph(nx.cycle_graph(4), pinned=[0], tau_r=0.5)
-    >>> small_c_slope(net)        # -(1/4) / (1 + 0.5 * 2), eq. (approxc1)
-    -0.125
-    """
-    return small_c_coefficients(net)[0]
-
-
-def small_c_estimate(net, order=1):
-    """Eq. (est): ``Re lambda_est = lambda_1^1 c`` (``order=2`` adds ``lambda_1^2 c**2``).
-
-    Examples
-    --------
-    >>> import networkx as nx
-    >>> from pinsym import PinnedNetwork
-    >>> net = PinnedNetwork.from_graph(nx.cycle_graph(4), pinned=[0], c=0.1, tau_r=0.5)
-    >>> round(small_c_estimate(net), 12)
-    -0.0125
-    """
-    if order not in (1, 2):
-        raise ParameterError(f"order: expected 1 or 2, got {order!r}")
-    l1, l2 = small_c_coefficients(net)
-    return l1 * net.c + (l2 * net.c**2 if order == 2 else 0.0)
-
-
-def large_c_limit(net, method="positive"):
-    """Proposition 5: ``mu*``, the dominant root of ``y' = -K2 y + A22 y(t - tau_r)`` (large_c_equ).
-
-    ``K2, A22`` are ``K, A`` on the unpinned nodes; ``lambda(c) -> mu*`` as ``c -> inf`` with
-    ``tau_p c < pi/2``.
-
-    Parameters
-    ----------
-    net : PinnedNetwork
-        Strongly connected, ``1 <= m < n`` pinned nodes, ``tau_p c < pi/2``.
-    method : {"positive", "engine"}
-        ``"positive"`` (default, self-contained): (large_c_equ) is a positive delay system
-        (``-K2`` diagonal, ``A22 >= 0``), so its rightmost root is real and is the unique
-        real solution of ``s(-K2 + A22 e^{-mu tau_r}) = mu`` (``s`` = spectral abscissa, a
-        Perron root), found by Brent's method on ``[-max K2, 0]``.  ``"engine"`` hands the
-        reduced problem to :func:`pinsym.spectrum.dominant_root` (imported lazily).
-
-    Returns
-    -------
-    complex
-        ``mu*`` (imaginary part 0 by the positivity argument).
-
-    Raises
-    ------
-    AssumptionError
-        If no node or every node is pinned (then ``lambda(c) ~ c W_0(-tau_p c)/(tau_p c) -> -inf``,
-        the roots of ``mu + e^{-mu tau_p c}`` scaled by ``c``), if the graph is not strongly
-        connected, or if ``tau_p c >= pi/2``.
-
-    Notes
-    -----
-    Proof of the ``"positive"`` method: if ``mu = alpha + j beta`` is a root with eigenvector
-    ``v``, taking moduli row by row gives ``alpha |v| <= M(alpha) |v|`` with the Metzler
-    matrix ``M(x) = -K2 + A22 e^{-x tau_r}``, so ``s(M(alpha)) >= alpha``
-    (Collatz-Wielandt); ``x -> s(M(x)) - x`` is strictly decreasing, hence its zero ``mu*``
-    is ``>= alpha``, and ``mu*`` is itself a root.  ``K2 - A22`` is not a Laplacian (rows of
-    nodes linked to pinned nodes do not sum to zero), so it is not a :class:`PinnedNetwork`.
-
-    Examples
-    --------
-    >>> import networkx as nx
-    >>> from pinsym import PinnedNetwork
-    >>> net = PinnedNetwork.from_graph(nx.path_graph(2), pinned=[0])
-    >>> large_c_limit(net)                      # y' = -y
-    (-1+0j)
-    """
-    n, m = net.n, net.m
-    if m == 0:
-        raise AssumptionError("Proposition 5 needs at least one pinned node; got pinned = ()")
-    if m == n:
-        raise AssumptionError("Proposition 5 needs an unpinned node: with all nodes pinned "
-                              "(large_c_equ) is empty and the dominant root tends to -inf like "
-                              "c W_0(-tau_p c) / (tau_p c)")
-    comps = net.source_components()
-    if len(comps) != 1 or len(comps[0]) != n:
-        raise AssumptionError("Proposition 5 needs a strongly connected graph; the source "
-                              f"components are {comps[:5]}")
-    if net.tau_p * net.c >= np.pi / 2:
-        raise AssumptionError("Proposition 5 needs tau_p c < pi/2; got tau_p c = "
-                              f"{net.tau_p * net.c!r}")
-    free = [i for i in range(n) if i not in set(net.pinned)]
-    K2 = np.asarray(net.degrees, dtype=float)[free]
-    A22 = _dense_A(net)[np.ix_(free, free)]
-    tau = net.tau_r
-    if method == "engine":
-        from ._delta import CharacteristicMatrix
-        from .spectrum import dominant_root  # lazy: the engine is optional here
-        return complex(dominant_root(CharacteristicMatrix.from_arrays(K2, A22, tau_r=tau)).value)
-    if method != "positive":
-        raise ParameterError(f"method: expected 'positive' or 'engine', got {method!r}")
-
-    def s(x):
-        return float(np.max(np.linalg.eigvals(-np.diag(K2) + A22 * np.exp(-x * tau)).real))
-
-    if tau == 0:
-        return complex(s(0.0), 0.0)
-    import scipy.optimize as so
-    lo, hi = -float(K2.max()), 0.0
-    g = lambda x: s(x) - x  # noqa: E731
-    if g(hi) >= 0:      # cannot happen under the checks above (L22 is a nonsingular M-matrix)
-        return complex(hi, 0.0)
-    root = so.brentq(g, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
-    return complex(root, 0.0)
-
-
-# ---------------------------------------------------------------------------- private helpers
-def _gershgorin_tangency(c, l):
-    """``min_band tau_1(omega)`` at the current mp precision (``c, l > 0``).
-
-    The scan runs at the working precision: in double, ``acos`` near ``-1`` loses half the
-    digits, which for ``c / l > 1e5`` is more than the variation of ``tau_1`` on the band.
-    """
-    u_lo, u_hi = max(mp.mpf(0), c * c - 2 * c * l), c * c + 2 * c * l
-    w_lo, w_hi = mp.sqrt(u_lo), mp.sqrt(u_hi)
-    tau1 = sy.lambdified("gershgorin_first_zero")
-    N = GERSHGORIN_SCAN
-    ws = [w_lo + (w_hi - w_lo) * (i + mp.mpf(1) / 2) / N for i in range(N)]
-    taus = []
-    for x in ws:
-        v = tau1(x, c, l)
-        taus.append(mp.re(v) if abs(mp.im(v)) == 0 and mp.isfinite(v) else mp.inf)
-    idx = [i for i in range(N)
-           if taus[i] <= (taus[i - 1] if i > 0 else mp.inf) and taus[i] <= (taus[i + 1] if i < N - 1 else mp.inf)]
-    idx = sorted(idx, key=lambda i: taus[i])[:4]
-    best = None
-    for i in idx:
-        lo = ws[i - 1] if i > 0 else w_lo
-        hi = ws[i + 1] if i < N - 1 else w_hi
-        val = _tangency_newton(c, l, ws[i], taus[i], lo, hi, tau1)
-        if val is None:
-            val = _golden_min(lambda x: mp.re(tau1(x, c, l)), lo, hi)
-        if best is None or val < best:
-            best = val
-    if best is None or not mp.isfinite(best):
-        raise ConvergenceError("gershgorin_delay_bound: the band scan found no finite tau",
-                               {"c": c, "l": l})
-    return best
-
-
-def _tangency_newton(c, l, w0, t0, lo, hi, tau1):
-    F = sy.lambdified("F")
-    Fw = sy.lambdified("dF_domega")
-    Ft = sy.lambdified("dF_dtau")
-    Fww = sy.lambdified("d2F_domega2")
-    Fwt = sy.lambdified("d2F_domega_dtau")
-    try:
-        wr, tr = mp.findroot(lambda x, y: [F(x, c, l, y), Fw(x, c, l, y)], (w0, t0),
-                             J=lambda x, y: [[Fw(x, c, l, y), Ft(x, c, l, y)],
-                                             [Fww(x, c, l, y), Fwt(x, c, l, y)]])
-    except (ValueError, ZeroDivisionError):
-        return None
-    wr, tr = mp.re(wr), mp.re(tr)
-    tol = mp.mpf(10) ** (-mp.mp.dps + 8)
-    if not (lo <= wr <= hi and tr > 0 and Fww(wr, c, l, tr) >= 0):
-        return None
-    if abs(tau1(wr, c, l) - tr) > tol * max(1, abs(tr)):   # a later zero, not the first one
-        return None
-    if tr > t0 * (1 + tol):                                 # not below the scanned value
-        return None
-    return tr
-
-
-def _golden_min(f, lo, hi):
-    g = (mp.sqrt(5) - 1) / 2
-    a, b = lo, hi
-    x1, x2 = b - g * (b - a), a + g * (b - a)
-    f1, f2 = f(x1), f(x2)
-    tol = mp.mpf(10) ** (-(mp.mp.dps // 2) - 2) * max(1, abs(hi))
-    for _ in range(400):
-        if b - a < tol:
-            break
-        if f1 < f2:
-            b, x2, f2 = x2, x1, f1
-            x1 = b - g * (b - a)
-            f1 = f(x1)
-        else:
-            a, x1, f1 = x1, x2, f2
-            x2 = a + g * (b - a)
-            f2 = f(x2)
-    return min(f1, f2)
 
 
 def _check_single_pin(net):
@@ -970,53 +541,8 @@ def _modal_weights_mp(L, q, reading, dps):
         order = sorted(range(n), key=lambda i: th[i])
         th, wt = [th[i] for i in order], [wt[i] for i in order]
         if reading == "printed":
-            psi = [mp.mpf(float(x)) for x in _left_perron(L)]
+            psi = [mp.mpf(float(x)) for x in left_perron(L)]
             rest = th[1:]
             th = rest[:q] + [th[0]] + rest[q:]
             wt = psi
         return th, wt
-
-
-def _lambert_w_roots_mp(M, l, tau, branches, dps):
-    root = sy.lambdified("lambert_root")      # (mu, tau, l, k)
-    with mp.workdps(dps):
-        E = mp.eig(mp.matrix(M.tolist()), left=False, right=False)
-        mus = sorted((mp.mpc(e) for e in E), key=lambda e: (-mp.re(e), -mp.im(e)))
-        out = np.full((len(branches), len(mus)), mp.mpc(mp.nan), dtype=object)
-        for r, b in enumerate(branches):
-            for i, m_ in enumerate(mus):
-                if tau == 0:
-                    if b == 0:
-                        out[r, i] = m_ - l
-                else:
-                    out[r, i] = mp.mpc(root(m_, mp.mpf(tau), mp.mpf(l), b))
-        return out
-
-
-def _check_small_c(net):
-    if net.m == 0:
-        raise AssumptionError("Proposition 4 needs at least one pinned node; got pinned = ()")
-    comps = net.source_components()
-    if len(comps) != 1 or len(comps[0]) != net.n:
-        raise AssumptionError("Proposition 4 needs a strongly connected graph; the source "
-                              f"components are {comps[:5]}")
-
-
-def _dense(net):
-    L = net.L
-    return np.asarray(L.toarray() if net.is_sparse else L, dtype=float)
-
-
-def _dense_A(net):
-    A = net.A
-    return np.asarray(A.toarray() if net.is_sparse else A, dtype=float)
-
-
-def _left_perron(L):
-    """Left null vector ``psi`` of ``L`` with ``sum(psi) = 1`` (zero a simple eigenvalue)."""
-    N = sla.null_space(L.T, rcond=1e-10)
-    if N.shape[1] != 1:
-        raise AssumptionError(f"zero must be a simple eigenvalue of L; its left null space has "
-                              f"dimension {N.shape[1]}")
-    psi = N[:, 0]
-    return psi / psi.sum()
