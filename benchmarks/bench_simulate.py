@@ -14,7 +14,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from pinsym.model import PinnedNetwork
-from pinsym.simulate import _Stepper, _History, simulate
+from pinsym._integrator import History as _History, Stepper as _Stepper
+from pinsym.simulate import simulate
 
 SEED = 1
 
