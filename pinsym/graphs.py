@@ -16,6 +16,7 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 
+from . import _validate as _v
 from .errors import ParameterError
 
 __all__ = ["connected_gnp", "pin_every", "pin_random", "builtin_graph", "BUILTIN_GRAPHS"]
@@ -46,9 +47,9 @@ def connected_gnp(n, p, seed=0, max_tries=100_000):
     (networkx.Graph, int)
         The graph and the seed that drew it.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ParameterError(f"n: expected an integer >= 1, got {n!r}")
-    if not 0.0 <= float(p) <= 1.0:
+    n = _v.integer("n", n, minimum=1)
+    p = _v.real("p", p, minimum=0.0)
+    if p > 1.0:
         raise ParameterError(f"p: expected a probability in [0, 1], got {p!r}")
     for s in range(int(seed), int(seed) + max_tries):
         G = nx.gnp_random_graph(int(n), float(p), seed=s)
@@ -59,14 +60,14 @@ def connected_gnp(n, p, seed=0, max_tries=100_000):
 
 def pin_every(n, step, offset=0):
     """Every ``step``-th node, starting at ``offset``: ``[offset, offset + step, ...]``."""
-    if isinstance(step, bool) or not isinstance(step, (int, np.integer)) or step < 1:
-        raise ParameterError(f"step: expected an integer >= 1, got {step!r}")
-    return list(range(int(offset), int(n), int(step)))
+    step = _v.integer("step", step, minimum=1)
+    return list(range(_v.integer("offset", offset, minimum=0), _v.integer("n", n, minimum=0), step))
 
 
 def pin_random(n, fraction, seed=0):
     """``round(fraction * n)`` distinct nodes drawn uniformly with ``numpy.random.default_rng(seed)``, sorted."""
-    if not 0.0 <= float(fraction) <= 1.0:
+    n = _v.integer("n", n, minimum=0)
+    if not 0.0 <= _v.real("fraction", fraction) <= 1.0:
         raise ParameterError(f"fraction: expected a number in [0, 1], got {fraction!r}")
     m = int(round(float(fraction) * n))
     rng = np.random.default_rng(seed)
