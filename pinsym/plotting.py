@@ -5,6 +5,15 @@ Notebook ``notebooks/NN-topic.ipynb`` calls ``save(fig, "NN-topic")``, which wri
 software versions), so that regenerating a figure on a clean checkout leaves
 ``git status`` clean.
 
+=============================  ==============================================================
+:func:`use_style`              apply :data:`STYLE` (and :data:`COLORS` name the paper's legend)
+:func:`save`                   ``<stem>.pdf`` and ``<stem>.png`` with deterministic metadata
+:func:`figure_path`            ``figures/<stem>.<suffix>``
+:func:`show_saved`             the saved PNG, for a notebook to display what was saved
+=============================  ==============================================================
+
+:data:`FIGURES` comes from :mod:`pinsym._env`; this module imports no engine module.
+
 Examples
 --------
 >>> import matplotlib
@@ -25,8 +34,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ._env import FIGURES
 from .errors import ParameterError
-from .reproduce import FIGURES
 
 __all__ = ["FIGURES", "STYLE", "COLORS", "use_style", "save", "figure_path", "show_saved"]
 

@@ -10,6 +10,18 @@ numbers rounded to :data:`RECORD_DIGITS` significant digits, no timestamps: byte
 ``pinsym reproduce`` ends with the table ``quantity | paper | this run`` built from these
 files and the paper's printed values, :data:`pinsym.paper.REPRODUCED`.
 
+=======================================  ====================================================
+:func:`run_notebooks`                    execute the notebooks (all or some), print the table
+:func:`notebook_stems`                   the stems ``NN-topic`` of the notebooks present
+:func:`record`, :func:`read_record`      write / read ``figures/<stem>.json``
+:func:`summary_rows`                     rows ``(stem, quantity, paper, this run)``
+:func:`format_table`                     those rows as the text table
+=======================================  ====================================================
+
+The paths (:data:`ROOT`, :data:`NOTEBOOKS`, :data:`FIGURES`) and the environment of the
+kernels (:data:`DETERMINISTIC_ENV`, :func:`deterministic_environment`) live in
+:mod:`pinsym._env` and are re-exported here.
+
 Examples
 --------
 >>> import tempfile, pathlib
@@ -30,6 +42,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from ._env import DETERMINISTIC_ENV, FIGURES, NOTEBOOKS, ROOT, deterministic_environment
 from .errors import ParameterError
 
 __all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "RECORD_DIGITS", "DETERMINISTIC_ENV", "run_notebooks",
@@ -42,28 +55,10 @@ RECORD_DIGITS = 6
 #: Placeholder in the summary table where a value is missing.
 MISSING = "\u2014"
 
-#: Repository root (pinsym is installed in editable mode from it).
-ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = ROOT / "notebooks"
-FIGURES = ROOT / "figures"
-
 
 def notebook_stems():
     """Stems of the notebooks present, sorted."""
     return sorted(p.stem for p in NOTEBOOKS.glob("[0-9][0-9]-*.ipynb"))
-
-
-#: BLAS/OpenMP thread counts for the notebook kernels: one thread makes every rounding, and
-#: hence every figure's pixels, independent of the machine's load and core count.
-DETERMINISTIC_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                     "MPLBACKEND": "Agg", "PYTHONHASHSEED": "0"}
-
-
-def deterministic_environment():
-    """Set :data:`DETERMINISTIC_ENV` in ``os.environ`` (inherited by the kernels started later)."""
-    import os
-
-    os.environ.update(DETERMINISTIC_ENV)
 
 
 def _execute(path, timeout=900):

@@ -1,0 +1,82 @@
+"""Paths of the repository and the deterministic environment: the one module every layer may import.
+
+=====================================  ======================================================
+:data:`ROOT`, :data:`NOTEBOOKS`,       the repository root (pinsym is installed in editable
+:data:`FIGURES`                        mode from it), its ``notebooks/`` and ``figures/``
+:data:`DETERMINISTIC_ENV`              one BLAS/OpenMP thread, the Agg backend, a fixed hash
+                                       seed: what the notebook kernels and the pool workers run
+:func:`deterministic_environment`      set :data:`DETERMINISTIC_ENV` in ``os.environ`` for
+                                       good (kernels started later inherit it)
+:func:`_deterministic_environ`         the same for the duration of a ``with`` block only
+                                       (while a process pool starts its workers)
+=====================================  ======================================================
+
+This module imports nothing from pinsym, so that :mod:`pinsym.plotting`,
+:mod:`pinsym.parallel` and :mod:`pinsym.reproduce` can share these names without importing
+each other.
+
+Examples
+--------
+>>> import os
+>>> before = os.environ.get("OMP_NUM_THREADS")
+>>> with _deterministic_environ():
+...     os.environ["OMP_NUM_THREADS"]
+'1'
+>>> os.environ.get("OMP_NUM_THREADS") == before
+True
+>>> FIGURES.name, NOTEBOOKS.parent == ROOT
+('figures', True)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+
+__all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "DETERMINISTIC_ENV", "deterministic_environment"]
+
+#: Repository root (pinsym is installed in editable mode from it).
+ROOT = Path(__file__).resolve().parents[1]
+#: The notebooks, ``notebooks/NN-topic.ipynb``.
+NOTEBOOKS = ROOT / "notebooks"
+#: The figures and records the notebooks write, ``figures/NN-topic.{pdf,png,json}``.
+FIGURES = ROOT / "figures"
+
+#: BLAS/OpenMP thread counts for the notebook kernels: one thread makes every rounding, and
+#: hence every figure's pixels, independent of the machine's load and core count.
+DETERMINISTIC_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                     "MPLBACKEND": "Agg", "PYTHONHASHSEED": "0"}
+
+
+def deterministic_environment():
+    """Set :data:`DETERMINISTIC_ENV` in ``os.environ`` (inherited by the kernels started later).
+
+    See Also
+    --------
+    _deterministic_environ : the same, undone at the end of a ``with`` block.
+    """
+    os.environ.update(DETERMINISTIC_ENV)
+
+
+@contextlib.contextmanager
+def _deterministic_environ():
+    """``os.environ`` updated with :data:`DETERMINISTIC_ENV`, and restored on exit.
+
+    Used while a process pool starts its workers: spawned processes inherit the environment
+    of the moment they start, so they round exactly as a notebook kernel does.
+
+    Yields
+    ------
+    None
+    """
+    saved = {k: os.environ.get(k) for k in DETERMINISTIC_ENV}
+    os.environ.update(DETERMINISTIC_ENV)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
