@@ -47,7 +47,7 @@ import scipy.sparse.linalg as spla
 from .errors import ConvergenceError, ParameterError
 from .model import PinnedNetwork
 from .spectrum import count_roots_right_of, dominant_root, root_bound
-from .sweeps import map_tasks
+from .parallel import map_tasks
 
 __all__ = ["PARAMETERS", "Crossing", "DelayMargin", "StabilityBoundary", "solve_crossing",
            "delay_margin", "stability_boundary"]

@@ -47,24 +47,18 @@ True
 
 from __future__ import annotations
 
-import contextlib
 import math
-import multiprocessing
 import numbers
-import os
-import time
-import warnings
 from collections import OrderedDict
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 import numpy as np
 
 from .criteria import large_c_limit, small_c_coefficients
-from .errors import ParameterError, PinsymError
+from .errors import ParameterError
 from .graphs import connected_gnp, pin_random
 from .model import PinnedNetwork
+from .parallel import POOL_STARTUP_SECONDS, map_tasks, memoised_map
 from .simulate import lyapunov_exponent
 from .spectrum import dominant_root
 
@@ -73,14 +67,6 @@ __all__ = ["SMALL_C_PARAMETERS", "POOL_STARTUP_SECONDS", "SmallCPanel", "LargeCP
 
 #: Parameters that :func:`small_c_panel` can sweep (the four panels of Fig. Fig4_small_c).
 SMALL_C_PARAMETERS = ("c", "f", "mean_degree", "tau_r")
-
-#: What a process pool costs before it computes anything, in seconds: spawning the workers,
-#: importing pinsym in them (numpy, scipy, sympy, mpmath, networkx) and the first-call set-up
-#: of the engine there.  Measured 3-4 s on the 2-core machine the notebooks are timed on
-#: (Section V sweeps at n = 100: 2.2 s serial, 4.0 s on a fresh 2-worker pool).  With ``w``
-#: workers a pool saves ``(1 - 1/w)`` of the work, so ``executor=None`` starts one only when
-#: the remaining work, estimated from the first task, exceeds ``w / (w - 1)`` times this.
-POOL_STARTUP_SECONDS = 3.0
 
 #: Results of :func:`_evaluate` kept by the parent process, keyed on the task (plain data).
 #: The four panels of Fig. Fig4_small_c share their fixed point; it is computed once.
@@ -410,126 +396,10 @@ def loglog_slope(x, err):
     return float(p), float(np.exp(logC))
 
 
-def map_tasks(fn, tasks, executor=None):
-    """``[fn(t) for t in tasks]``, evaluated where ``executor`` says; results in task order.
-
-    Parameters
-    ----------
-    fn : callable
-        A module-level function (it must pickle for a process pool), plain data in and out.
-    tasks : iterable
-        Its arguments, one per call.
-    executor : concurrent.futures.Executor, "serial" or "processes", optional
-        ``None`` (default): the tasks are evaluated in this process and timed; from the
-        third on, as soon as the remaining ones would take more than
-        ``w / (w - 1) * POOL_STARTUP_SECONDS`` here (estimated from the fastest task so far,
-        so that first-call set-up does not count; ``w = min(os.cpu_count(), remaining
-        tasks)``), i.e. as soon as ``w`` workers would save more than they cost to start, the
-        rest go to a spawn-context :class:`~concurrent.futures.ProcessPoolExecutor` with
-        ``w`` workers.  Never a pool with one CPU or inside a worker process.
-        ``"serial"``: this process.  ``"processes"``: that pool for every task (at least two
-        workers).  Any other object with a ``map`` method (a process or thread pool,
-        ``dask.distributed.Client.get_executor()``) is used as is.
-
-    Returns
-    -------
-    list
-
-    Raises
-    ------
-    ParameterError
-        If ``executor`` is none of the above.
-
-    Notes
-    -----
-    The pool's workers are started with :data:`pinsym.reproduce.DETERMINISTIC_ENV` in their
-    environment (one BLAS thread), so they round exactly as a notebook kernel does and the
-    results do not depend on where they were computed.  A spawned worker imports the
-    ``__main__`` module of a script again: a script that calls a sweep at its top level,
-    outside ``if __name__ == "__main__":``, breaks the pool; then the tasks are evaluated in
-    this process, with a warning.
-
-    Examples
-    --------
-    >>> map_tasks(abs, [-1, 2, -3])                  # microseconds of work: no pool
-    [1, 2, 3]
-    >>> map_tasks(abs, [-1, 2, -3], executor="serial")
-    [1, 2, 3]
-    """
-    tasks = list(tasks)
-    if getattr(multiprocessing.current_process(), "_inheriting", False):
-        # a spawned worker re-running an unguarded script: stop it here (the parent then
-        # evaluates the tasks itself) instead of running the whole script a second time
-        raise PinsymError("map_tasks: called while a pool worker imports the __main__ module; "
-                          "guard the script's top level with `if __name__ == '__main__':`")
-    if isinstance(executor, str):
-        if executor == "serial":
-            return [fn(t) for t in tasks]
-        if executor == "processes":
-            return _pool_map(fn, tasks, max(2, min(os.cpu_count() or 1, len(tasks))))
-        raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', got {executor!r}")
-    if executor is not None:
-        if not callable(getattr(executor, "map", None)):
-            raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', "
-                                 f"got {executor!r}")
-        return list(executor.map(fn, tasks))
-    may_pool = (os.cpu_count() or 1) >= 2 and multiprocessing.parent_process() is None
-    out, seconds = [], []
-    for i, task in enumerate(tasks):
-        if may_pool and len(seconds) >= 2:
-            workers = min(os.cpu_count() or 1, len(tasks) - i)
-            if workers >= 2 and min(seconds) * (len(tasks) - i) > workers / (workers - 1) * POOL_STARTUP_SECONDS:
-                return out + _pool_map(fn, tasks[i:], workers)
-        t0 = time.perf_counter()
-        out.append(fn(task))
-        seconds.append(time.perf_counter() - t0)
-    return out
-
-
 # ---------------------------------------------------------------------------- private helpers
 def _run(tasks, executor):
-    """:func:`_evaluate` over ``tasks`` through :func:`map_tasks`, memoised on each task."""
-    keys = [tuple(sorted(t.items())) for t in tasks]
-    found = {k: _CACHE[k] for k in keys if k in _CACHE}
-    todo = list(dict.fromkeys(k for k in keys if k not in found))
-    for k, row in zip(todo, map_tasks(_evaluate, [dict(k) for k in todo], executor)):
-        found[k] = tuple(sorted(row.items()))
-    for k in keys:
-        _CACHE[k] = found[k]
-        _CACHE.move_to_end(k)
-    while len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
-    return [dict(found[k]) for k in keys]
-
-
-def _pool_map(fn, tasks, workers):
-    try:
-        with _deterministic_environ(), ProcessPoolExecutor(
-                max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            return list(pool.map(fn, tasks))
-    except BrokenProcessPool:
-        warnings.warn("pinsym: the process pool broke (a script calling a sweep at its top level "
-                      "must guard it by `if __name__ == '__main__':`); evaluating in this process",
-                      RuntimeWarning, stacklevel=3)
-        return [fn(t) for t in tasks]
-
-
-@contextlib.contextmanager
-def _deterministic_environ():
-    """``os.environ`` updated with :data:`pinsym.reproduce.DETERMINISTIC_ENV` (then restored),
-    while the default pool starts its workers: spawned processes inherit it."""
-    from .reproduce import DETERMINISTIC_ENV
-
-    saved = {k: os.environ.get(k) for k in DETERMINISTIC_ENV}
-    os.environ.update(DETERMINISTIC_ENV)
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    """:func:`_evaluate` over ``tasks``, memoised on each task (:func:`pinsym.parallel.memoised_map`)."""
+    return memoised_map(_evaluate, tasks, _CACHE, executor, maxsize=_CACHE_SIZE)
 
 
 def _evaluate(task):

@@ -15,7 +15,6 @@ References used (none is produced by the sweep under test):
 import concurrent.futures as cf
 import multiprocessing as mpc
 import os
-import time
 
 import networkx as nx
 import numpy as np
@@ -26,8 +25,7 @@ from pinsym import (PinnedNetwork, connected_gnp, dominant_root, lyapunov_expone
                     small_c_estimate)
 from pinsym.errors import AssumptionError, ParameterError
 from pinsym import sweeps
-from pinsym.reproduce import DETERMINISTIC_ENV
-from pinsym.sweeps import er_network, large_c_panel, loglog_slope, map_tasks, small_c_panel
+from pinsym.sweeps import er_network, large_c_panel, loglog_slope, small_c_panel
 
 from . import oracles
 
@@ -166,52 +164,6 @@ def test_process_pool_gives_the_serial_numbers_in_order():
         np.testing.assert_array_equal(getattr(pooled, field), getattr(serial, field), err_msg=field)
         np.testing.assert_array_equal(getattr(default, field), getattr(serial, field), err_msg=field)
     np.testing.assert_array_equal(serial.values, values)
-
-
-@two_cpus
-def test_process_pool_workers_get_the_deterministic_environment():
-    names = sorted(DETERMINISTIC_ENV)
-    assert map_tasks(os.getenv, names, executor="processes") == [DETERMINISTIC_ENV[k] for k in names]
-
-
-def _sleep(seconds):
-    time.sleep(seconds)
-    return os.getpid()
-
-
-@two_cpus
-def test_default_pools_only_work_that_pays_for_the_start_up(monkeypatch):
-    here = os.getpid()
-    assert map_tasks(_sleep, [0.01] * 6) == [here] * 6          # 0.04 s left: stays here
-    monkeypatch.setattr(sweeps, "POOL_STARTUP_SECONDS", 0.01)  # now 4 x 0.05 s pays for it
-    pids = map_tasks(_sleep, [0.05] * 6)
-    assert pids[:2] == [here, here] and here not in pids[2:]
-
-
-@two_cpus
-def test_unguarded_script_falls_back_to_serial(tmp_path):
-    # a spawned worker re-imports an unguarded __main__; it stops at the sweep, the pool
-    # breaks, and the parent evaluates the tasks itself with a warning
-    import subprocess
-    import sys
-
-    script = tmp_path / "unguarded.py"
-    script.write_text("import pinsym.sweeps as sw\n"
-                      "print(sw.map_tasks(abs, [-1, 2, -3], executor='processes'))\n")
-    run = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stderr
-    assert run.stdout.splitlines()[-1] == "[1, 2, 3]"
-    assert "guard" in run.stderr and "RuntimeWarning" in run.stderr
-
-
-def test_map_tasks_serial_runs_in_process():
-    square = lambda x: x * x                                    # noqa: E731  (does not pickle)
-    assert map_tasks(square, range(10), executor="serial") == [x * x for x in range(10)]
-    assert map_tasks(square, []) == []
-    with pytest.raises(ParameterError, match="executor"):
-        map_tasks(square, [1], executor="threads")
-    with pytest.raises(ParameterError, match="executor"):
-        map_tasks(square, [1], executor=4)
 
 
 @pytest.mark.parametrize("call, match", [

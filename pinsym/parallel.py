@@ -1,0 +1,192 @@
+"""Map a function over tasks of plain data on an executor: the machinery of every sweep.
+
+=============================  ==============================================================
+:func:`map_tasks`              ``[fn(t) for t in tasks]`` on an executor; the default: a
+                               spawn-context process pool when there are enough tasks to pay
+                               for its start-up (:data:`POOL_STARTUP_SECONDS`)
+:func:`memoised_map`           :func:`map_tasks` over tasks that are dicts of plain data,
+                               remembering each result in a bounded cache keyed on the task
+=============================  ==============================================================
+
+Every task is plain data (integers, floats, strings, tuples of them), so a sweep runs
+unchanged on any :class:`concurrent.futures.Executor` (a spawn-context process pool, or a
+``dask.distributed`` ``Client.get_executor()``); results come back in the order of the
+tasks, so a sweep gives the same numbers on every executor.  The default pool starts its
+workers with :data:`pinsym._env.DETERMINISTIC_ENV` (one BLAS thread, as the notebook
+kernels), so their numbers are bit-for-bit those of the serial path.
+
+Users: :func:`pinsym.charts.stability_boundary` and the Section V panels of
+:mod:`pinsym.paper`.  This module imports only :mod:`pinsym._env` and :mod:`pinsym.errors`,
+so any layer above the model may use it.
+
+Examples
+--------
+>>> from collections import OrderedDict
+>>> map_tasks(abs, [-1, 2, -3])                  # microseconds of work: no pool
+[1, 2, 3]
+>>> cache = OrderedDict()
+>>> double = lambda task: {"x": 2 * task["x"]}
+>>> memoised_map(double, [{"x": 1}, {"x": 2}, {"x": 1}], cache, executor="serial")
+[{'x': 2}, {'x': 4}, {'x': 2}]
+>>> len(cache)                                   # the repeated task was computed once
+2
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+
+from ._env import _deterministic_environ
+from .errors import ParameterError, PinsymError
+
+__all__ = ["POOL_STARTUP_SECONDS", "map_tasks", "memoised_map"]
+
+#: What a process pool costs before it computes anything, in seconds: spawning the workers,
+#: importing pinsym in them (numpy, scipy, sympy, mpmath, networkx) and the first-call set-up
+#: of the engine there.  Measured 3-4 s on the 2-core machine the notebooks are timed on
+#: (Section V sweeps at n = 100: 2.2 s serial, 4.0 s on a fresh 2-worker pool).  With ``w``
+#: workers a pool saves ``(1 - 1/w)`` of the work, so ``executor=None`` starts one only when
+#: the remaining work, estimated from the first task, exceeds ``w / (w - 1)`` times this.
+POOL_STARTUP_SECONDS = 3.0
+
+
+def map_tasks(fn, tasks, executor=None):
+    """``[fn(t) for t in tasks]``, evaluated where ``executor`` says; results in task order.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (it must pickle for a process pool), plain data in and out.
+    tasks : iterable
+        Its arguments, one per call.
+    executor : concurrent.futures.Executor, "serial" or "processes", optional
+        ``None`` (default): the tasks are evaluated in this process and timed; from the
+        third on, as soon as the remaining ones would take more than
+        ``w / (w - 1) * POOL_STARTUP_SECONDS`` here (estimated from the fastest task so far,
+        so that first-call set-up does not count; ``w = min(os.cpu_count(), remaining
+        tasks)``), i.e. as soon as ``w`` workers would save more than they cost to start, the
+        rest go to a spawn-context :class:`~concurrent.futures.ProcessPoolExecutor` with
+        ``w`` workers.  Never a pool with one CPU or inside a worker process.
+        ``"serial"``: this process.  ``"processes"``: that pool for every task (at least two
+        workers).  Any other object with a ``map`` method (a process or thread pool,
+        ``dask.distributed.Client.get_executor()``) is used as is.
+
+    Returns
+    -------
+    list
+
+    Raises
+    ------
+    ParameterError
+        If ``executor`` is none of the above.
+    PinsymError
+        If called while a spawned worker imports an unguarded ``__main__`` (see Notes).
+
+    See Also
+    --------
+    memoised_map : the same, remembering each task's result.
+
+    Notes
+    -----
+    The pool's workers are started with :data:`pinsym._env.DETERMINISTIC_ENV` in their
+    environment (one BLAS thread), so they round exactly as a notebook kernel does and the
+    results do not depend on where they were computed.  A spawned worker imports the
+    ``__main__`` module of a script again: a script that calls a sweep at its top level,
+    outside ``if __name__ == "__main__":``, breaks the pool; then the tasks are evaluated in
+    this process, with a warning.
+
+    Examples
+    --------
+    >>> map_tasks(abs, [-1, 2, -3], executor="serial")
+    [1, 2, 3]
+    """
+    tasks = list(tasks)
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        # a spawned worker re-running an unguarded script: stop it here (the parent then
+        # evaluates the tasks itself) instead of running the whole script a second time
+        raise PinsymError("map_tasks: called while a pool worker imports the __main__ module; "
+                          "guard the script's top level with `if __name__ == '__main__':`")
+    if isinstance(executor, str):
+        if executor == "serial":
+            return [fn(t) for t in tasks]
+        if executor == "processes":
+            return _pool_map(fn, tasks, max(2, min(os.cpu_count() or 1, len(tasks))))
+        raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', got {executor!r}")
+    if executor is not None:
+        if not callable(getattr(executor, "map", None)):
+            raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', "
+                                 f"got {executor!r}")
+        return list(executor.map(fn, tasks))
+    may_pool = (os.cpu_count() or 1) >= 2 and multiprocessing.parent_process() is None
+    out, seconds = [], []
+    for i, task in enumerate(tasks):
+        if may_pool and len(seconds) >= 2:
+            workers = min(os.cpu_count() or 1, len(tasks) - i)
+            if workers >= 2 and min(seconds) * (len(tasks) - i) > workers / (workers - 1) * POOL_STARTUP_SECONDS:
+                return out + _pool_map(fn, tasks[i:], workers)
+        t0 = time.perf_counter()
+        out.append(fn(task))
+        seconds.append(time.perf_counter() - t0)
+    return out
+
+
+def memoised_map(fn, tasks, cache, executor=None, maxsize=256):
+    """:func:`map_tasks` of ``fn`` over dict tasks, each result remembered in ``cache``.
+
+    Tasks already in ``cache`` are not recomputed, and a task repeated in ``tasks`` is
+    computed once; the others go to :func:`map_tasks` together.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function, one dict of plain data in, one dict of plain data out.
+    tasks : iterable of dict
+        Its arguments; the key of a task is ``tuple(sorted(task.items()))`` (hashable values).
+    cache : collections.OrderedDict
+        The caller's cache, updated in place: least recently used entries go first.
+    executor : concurrent.futures.Executor, "serial" or "processes", optional
+        As in :func:`map_tasks`.
+    maxsize : int
+        Entries kept in ``cache`` (default 256).
+
+    Returns
+    -------
+    list of dict
+        One fresh dict per task, in task order.
+
+    Raises
+    ------
+    ParameterError
+        As :func:`map_tasks`.
+    """
+    keys = [tuple(sorted(t.items())) for t in tasks]
+    found = {k: cache[k] for k in keys if k in cache}
+    todo = list(dict.fromkeys(k for k in keys if k not in found))
+    for k, row in zip(todo, map_tasks(fn, [dict(k) for k in todo], executor)):
+        found[k] = tuple(sorted(row.items()))
+    for k in keys:
+        cache[k] = found[k]
+        cache.move_to_end(k)
+    while len(cache) > maxsize:
+        cache.popitem(last=False)
+    return [dict(found[k]) for k in keys]
+
+
+# ---------------------------------------------------------------------------- private helpers
+def _pool_map(fn, tasks, workers):
+    """``fn`` over ``tasks`` on a fresh spawn-context pool of ``workers`` deterministic workers."""
+    try:
+        with _deterministic_environ(), ProcessPoolExecutor(
+                max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            return list(pool.map(fn, tasks))
+    except BrokenProcessPool:
+        warnings.warn("pinsym: the process pool broke (a script calling a sweep at its top level "
+                      "must guard it by `if __name__ == '__main__':`); evaluating in this process",
+                      RuntimeWarning, stacklevel=3)
+        return [fn(t) for t in tasks]
+

@@ -1,0 +1,83 @@
+"""Tests of pinsym.parallel: where map_tasks evaluates, in which order, in which environment.
+
+References: the plain list comprehension ``[fn(t) for t in tasks]`` and the process ids and
+environment variables the workers report about themselves.
+"""
+
+import os
+import time
+from collections import OrderedDict
+
+import pytest
+
+from pinsym import parallel
+from pinsym._env import DETERMINISTIC_ENV
+from pinsym.errors import ParameterError
+from pinsym.parallel import map_tasks, memoised_map
+
+two_cpus = pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="a process pool needs two CPUs")
+
+
+@two_cpus
+def test_process_pool_workers_get_the_deterministic_environment():
+    names = sorted(DETERMINISTIC_ENV)
+    assert map_tasks(os.getenv, names, executor="processes") == [DETERMINISTIC_ENV[k] for k in names]
+
+
+def _sleep(seconds):
+    time.sleep(seconds)
+    return os.getpid()
+
+
+@two_cpus
+def test_default_pools_only_work_that_pays_for_the_start_up(monkeypatch):
+    here = os.getpid()
+    assert map_tasks(_sleep, [0.01] * 6) == [here] * 6          # 0.04 s left: stays here
+    monkeypatch.setattr(parallel, "POOL_STARTUP_SECONDS", 0.01)  # now 4 x 0.05 s pays for it
+    pids = map_tasks(_sleep, [0.05] * 6)
+    assert pids[:2] == [here, here] and here not in pids[2:]
+
+
+@two_cpus
+def test_unguarded_script_falls_back_to_serial(tmp_path):
+    # a spawned worker re-imports an unguarded __main__; it stops at the sweep, the pool
+    # breaks, and the parent evaluates the tasks itself with a warning
+    import subprocess
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text("import pinsym.parallel as par\n"
+                      "print(par.map_tasks(abs, [-1, 2, -3], executor='processes'))\n")
+    run = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines()[-1] == "[1, 2, 3]"
+    assert "guard" in run.stderr and "RuntimeWarning" in run.stderr
+
+
+def test_map_tasks_serial_runs_in_process():
+    square = lambda x: x * x                                    # noqa: E731  (does not pickle)
+    assert map_tasks(square, range(10), executor="serial") == [x * x for x in range(10)]
+    assert map_tasks(square, []) == []
+    with pytest.raises(ParameterError, match="executor"):
+        map_tasks(square, [1], executor="threads")
+    with pytest.raises(ParameterError, match="executor"):
+        map_tasks(square, [1], executor=4)
+
+
+def test_memoised_map_computes_each_task_once_and_bounds_the_cache():
+    calls = []
+
+    def fn(task):
+        calls.append(task["x"])
+        return {"y": task["x"] ** 2}
+
+    cache = OrderedDict()
+    tasks = [{"x": 3}, {"x": 1}, {"x": 3}, {"x": 2}]
+    assert memoised_map(fn, tasks, cache, executor="serial") == [{"y": x ** 2} for x in (3, 1, 3, 2)]
+    assert calls == [3, 1, 2]                                    # the repeat is not recomputed
+    assert memoised_map(fn, [{"x": 1}, {"x": 4}], cache, executor="serial", maxsize=3) == [{"y": 1}, {"y": 16}]
+    assert calls == [3, 1, 2, 4]                                 # {"x": 1} came from the cache
+    assert list(cache) == [(("x", 2),), (("x", 1),), (("x", 4),)]  # least recently used (3) dropped
+    out = memoised_map(fn, [{"x": 2}], cache, executor="serial")
+    out[0]["y"] = -1                                              # results are fresh dicts
+    assert memoised_map(fn, [{"x": 2}], cache, executor="serial") == [{"y": 4}]
