@@ -1,8 +1,27 @@
-"""The paper's parameters and printed numbers: one source of truth for notebooks and tests.
+"""The paper-companion layer: the paper's parameters, printed numbers, network and panels.
 
 Equation and figure labels are those of ``paper/local-pinning-delays.tex``.  Values
 marked *instance* depend on the paper's random network, which the paper does not give;
 they are kept to compare orders of magnitude, never as exact references.
+
+===================================  =======================================================
+:data:`ER_NETWORK`, ``FIG_*``,       the parameters of the paper's network and figures, as
+:data:`LARGE_C_DELAY_LIMIT`          printed (one source of truth for notebooks and tests)
+:data:`PRINTED`, :data:`REPRODUCED`  numbers the text prints; the paper's side of the table
+                                     ``quantity | paper | this run`` of ``pinsym reproduce``
+:func:`network`                      the paper's network: the first connected draw of
+                                     ``G(100, 0.03)`` from seed 0, 30 % pinned
+                                     (:mod:`pinsym.paper.instance`)
+:func:`edge_probability`             ``p``, or ``p = d / (n - 1)`` from a mean degree ``d``
+:func:`small_c_panel`,               the Section V panels, Figs. Fig4_small_c and Fig5, and
+:func:`large_c_panel`,               the records they return (:mod:`pinsym.paper.panels`)
+:class:`SmallCPanel`,
+:class:`LargeCPanel`
+:func:`loglog_slope`                 least-squares order ``p`` of ``err ~ C x**p``
+===================================  =======================================================
+
+This layer sits on top of the library: it imports pinsym's engine, the library never imports
+it (``tests/test_layers.py``).
 
 >>> round(FIG_SINGLE_REGION["tau_p_stable"] / 0.9, 4), round(FIG_SINGLE_REGION["tau_p_unstable"] / 1.1, 4)
 (0.8582, 0.8583)
@@ -13,11 +32,14 @@ from __future__ import annotations
 import math
 
 __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "FIG_LARGE_C",
-           "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED"]
+           "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED", "network", "edge_probability",
+           "SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
+           "loglog_slope"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
-#: The paper does not give its instance; pinsym draws connected instances with
-#: :func:`pinsym.graphs.connected_gnp`.  Fig. 4's caption quotes a mean degree of 3.4.
+#: The paper does not give its instance; pinsym's is :func:`network`, the first connected draw
+#: from seed 0 (:func:`pinsym.graphs.connected_gnp`; realised mean degree 3.24).  Fig. 4's
+#: caption quotes a mean degree of 3.4 (of the paper's instance).
 ER_NETWORK = {"n": 100, "p": 0.03, "mean_degree": 3.4}
 
 #: Figure Fig1 (in the ``\\ignore{}`` block of Prop. 1): H(c, l) against c for l = 5, and
@@ -29,7 +51,9 @@ FIG_GERSHGORIN = {"l_fixed": 5.0, "c_fixed": 1.0}
 FIG_SINGLE_REGION = {"pinned": 0, "tau_r": 0.0, "c": 4.48, "tau_p_stable": 0.7724,
                      "tau_p_unstable": 0.9441, "relative_offset": 0.10}
 
-#: Figure Fig4_small_c: tau_p = 0.1 and the fixed values of its caption.
+#: Figure Fig4_small_c: tau_p = 0.1 and the fixed values of its caption (its mean degree is the
+#: caption's, of the paper's instance; passed to a panel it draws G(100, 3.4 / 99) instead of
+#: the paper's network, whose realised mean degree is 3.24).
 FIG_SMALL_C = {"tau_p": 0.1, "c": 0.1, "f": 0.3, "tau_r": 0.1, "mean_degree": 3.4}
 
 #: Figure Fig5: n = 100, m = 30 pinned, tau_r = 0.1; the text takes tau_p = 1/c, the caption
@@ -78,3 +102,9 @@ REPRODUCED = {
         "order of |lambda_1 - mu*| in c (c >= 10)": "o(1)",  # eq. (lambda_large_c)
     },
 }
+
+
+# The network and the panels come last: they read the parameters above.
+from .instance import edge_probability, network  # noqa: E402
+from .panels import (SMALL_C_PARAMETERS, LargeCPanel, SmallCPanel, large_c_panel,  # noqa: E402
+                     loglog_slope, small_c_panel)
