@@ -189,7 +189,7 @@ def small_c_panel(parameter, values, *, n=ER_NETWORK["n"], c=FIG_SMALL_C["c"], f
         Certify the dominant root with the argument principle (default; see
         :func:`pinsym.dominant_root`).
     executor : concurrent.futures.Executor, "serial" or "processes", optional
-        Where to evaluate the points (see :func:`map_tasks`): ``None`` (default) a
+        Where to evaluate the points (see :func:`pinsym.parallel.map_tasks`): ``None`` (default) a
         spawn-context process pool if the points are enough work to pay for its start-up,
         else this process; ``"serial"`` this process; ``"processes"`` the pool.  Every point
         is memoised on its parameters, so panels that share a point (the four panels of
@@ -206,6 +206,12 @@ def small_c_panel(parameter, values, *, n=ER_NETWORK["n"], c=FIG_SMALL_C["c"], f
         For an unknown ``parameter``, empty or non-finite ``values``, or invalid fixed values.
     AssumptionError
         If a network has no pinned node (Proposition 4; e.g. ``f * n < 0.5``).
+
+    See Also
+    --------
+    large_c_panel : Fig. Fig5, the other end of the range of ``c``.
+    pinsym.paper.network : the network of every point.
+    pinsym.small_c_estimate : eq. (est) on one network.
 
     Notes
     -----
@@ -290,6 +296,11 @@ def large_c_panel(cs, *, tau_p=None, tau_pc=1.0, n=FIG_LARGE_C["n"], f=FIG_LARGE
         For empty or non-positive ``cs`` or invalid parameters, or ``tau_pc >= pi / 2``.
     AssumptionError
         If ``mu*`` is undefined: no node or every node pinned.
+
+    See Also
+    --------
+    small_c_panel : Fig. Fig4_small_c, small ``c``.
+    pinsym.large_c_limit : ``mu*`` on one network.
 
     Notes
     -----
