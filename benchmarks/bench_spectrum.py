@@ -51,8 +51,9 @@ def run_case(case, repeats):
     import numpy as np
 
     import pinsym as ps
-    from pinsym._collocation import Collocation
-    from pinsym.spectrum import VERIFY_MAX_N, _Problem
+    from pinsym._delta import CharacteristicMatrix
+    from pinsym.spectrum import VERIFY_MAX_N
+    from pinsym.spectrum.collocation import Collocation
 
     net = build(case)
     out = {"case": case, "n": net.n, "certified": net.n <= VERIFY_MAX_N}
@@ -90,7 +91,7 @@ def run_case(case, repeats):
         bt, bc = [], []
         for _ in range(max(1, repeats // 5)):
             t0, c0 = time.perf_counter(), time.process_time()
-            M = Collocation(_Problem(net), 8).dense_matrix()
+            M = Collocation(CharacteristicMatrix.from_network(net), 8).dense_matrix()
             ev = np.linalg.eigvals(M)
             bt.append(time.perf_counter() - t0)
             bc.append(time.process_time() - c0)

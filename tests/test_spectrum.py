@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import pinsym as ps
-from pinsym._collocation import Collocation
-from pinsym.spectrum import _Problem
+from pinsym._delta import CharacteristicMatrix
+from pinsym.spectrum.collocation import Collocation
 
 from . import oracles
 
@@ -100,7 +100,7 @@ def test_one_delay_zero_each_way():
     np.testing.assert_allclose(expand(ps.rightmost_roots(a, 6))[:6], ref[:6], rtol=RTOL)
     # tau_p = 0, tau_r > 0: compare with the dense collocation matrix at high order
     b = ps.PinnedNetwork.from_graph(G, pinned=[0], c=1.0, tau_r=0.5, tau_p=0.0)
-    ev = np.linalg.eigvals(Collocation(_Problem(b), 48).dense_matrix())
+    ev = np.linalg.eigvals(Collocation(CharacteristicMatrix.from_network(b), 48).dense_matrix())
     ev = ev[np.lexsort((-ev.imag, -np.round(ev.real, 8)))]
     got = expand(ps.rightmost_roots(b, 6))
     # collocation at N = 48 is accurate to ~1e-10 for these moderate roots
@@ -163,7 +163,7 @@ def test_collocation_newton_and_refine_agree():
     net = ps.PinnedNetwork.from_graph(G, pinned=[2], c=3.0, tau_r=0.3, tau_p=0.6)
     roots = ps.rightmost_roots(net, 5)
     assert any(abs(r.value.imag) > 0.1 for r in roots)
-    ev = np.linalg.eigvals(Collocation(_Problem(net), 40).dense_matrix())
+    ev = np.linalg.eigvals(Collocation(CharacteristicMatrix.from_network(net), 40).dense_matrix())
     for r in roots:
         # collocation (N = 40) alone: ~1e-10; the polish must land within that of it
         assert np.min(np.abs(ev - r.value)) < 1e-8 * max(1, abs(r.value))
@@ -182,10 +182,10 @@ def test_collocation_newton_and_refine_agree():
 def test_count_against_closed_form_counts(normaliser):
     # each of the three certificates (low-rank determinant lemma, delay-free and decoupled
     # normalisers) against Lambert-W counts; "auto" is what count_roots_right_of uses
-    from pinsym.spectrum import _count
+    from pinsym.spectrum.certificate import _count
 
     def count(net, alpha):
-        return _count(_Problem(net), alpha, normaliser=normaliser)
+        return _count(CharacteristicMatrix.from_network(net), alpha, normaliser=normaliser).count
 
     c, tau = 1.0, 1.0
     net = ps.PinnedNetwork([[0.0]], pinned=[0], c=c, tau_p=tau)
@@ -210,16 +210,16 @@ def test_count_with_five_fold_roots():
     # 2-node network is a root of multiplicity 5 here (five identical decoupled blocks).  A
     # contour walk that aliases one 2 pi of a five-fold cluster gave 58 instead of 60 here
     # once; the 2-node counts come from the decoupled normaliser (no low-rank form involved).
-    from pinsym.spectrum import _count
+    from pinsym.spectrum.certificate import _count
 
     kw = dict(c=1.0777365673588928, tau_r=1.2512093374271798, tau_p=1.7982095667018891)
     G = nx.Graph([(2 * i, 2 * i + 1) for i in range(5)])
     net = ps.PinnedNetwork.from_graph(G, pinned=range(10), **kw)
     two = ps.PinnedNetwork.from_graph(nx.Graph([(0, 1)]), pinned=[0, 1], **kw)
     for alpha in [-1.1166167696844969, -0.3, 0.0]:
-        ref = 5 * _count(_Problem(two), alpha, normaliser="diagonal")
+        ref = 5 * _count(CharacteristicMatrix.from_network(two), alpha, normaliser="diagonal").count
         for nm in ["low-rank", "delay-free"]:
-            assert _count(_Problem(net), alpha, normaliser=nm) == ref
+            assert _count(CharacteristicMatrix.from_network(net), alpha, normaliser=nm).count == ref
 
 
 @settings(max_examples=30, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
@@ -228,7 +228,7 @@ def test_count_with_five_fold_roots():
 def test_low_rank_count_agrees_with_the_delay_free_normaliser(n, p, seed, regular, c, tau_r, tau_p, alpha):
     # the low-rank certificate applies to tau_r = 0 (any undirected graph) and to regular
     # undirected graphs; the delay-free normaliser is a different function on the same contour
-    from pinsym.spectrum import _count
+    from pinsym.spectrum.certificate import _count
 
     if regular:
         G = nx.cycle_graph(n + 1)
@@ -237,16 +237,16 @@ def test_low_rank_count_agrees_with_the_delay_free_normaliser(n, p, seed, regula
     rng = np.random.default_rng(seed)
     pinned = sorted(rng.choice(G.number_of_nodes(), int(rng.integers(1, G.number_of_nodes() + 1)), replace=False))
     net = ps.PinnedNetwork.from_graph(G, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p)
-    prob = _Problem(net)
+    prob = CharacteristicMatrix.from_network(net)
     try:
-        ref = _count(prob, alpha, normaliser="delay-free")
+        ref = _count(prob, alpha, normaliser="delay-free").count
     except ps.ConvergenceError:
         return  # a root on (or within rounding of) the line: no reference
-    assert _count(_Problem(net), alpha, normaliser="low-rank") == ref
+    assert _count(CharacteristicMatrix.from_network(net), alpha, normaliser="low-rank").count == ref
 
 
 def test_root_box_contains_the_closed_form_roots():
-    # every root with Re >= alpha lies in [alpha, X] x [-Y, Y] (pinsym.spectrum._Problem.box)
+    # every root with Re >= alpha lies in [alpha, X] x [-Y, Y] (pinsym._delta.CharacteristicMatrix.box)
     cases = []
     G = nx.cycle_graph(12)
     net = ps.PinnedNetwork.from_graph(G, pinned=[0, 6], c=2.0, tau_r=0.4, tau_p=0.4)
@@ -259,7 +259,7 @@ def test_root_box_contains_the_closed_form_roots():
     net = ps.PinnedNetwork.from_graph(D, pinned=[0], c=1.0, tau_r=0.3, tau_p=0.3)
     cases.append((net, values(ps.rightmost_roots(net, 30))))
     for net, roots in cases:
-        prob = _Problem(net)
+        prob = CharacteristicMatrix.from_network(net)
         for alpha in [0.0, -0.5, -1.5, -3.0]:
             X, Y = prob.box(alpha)
             right = roots[roots.real >= alpha]
@@ -269,17 +269,17 @@ def test_root_box_contains_the_closed_form_roots():
 
 def test_known_roots_divided_out_leave_the_count_unchanged():
     # dividing known roots out of det Delta is exact bookkeeping, also with wrong "roots"
-    from pinsym.spectrum import _count
+    from pinsym.spectrum.certificate import _count
 
     G, _ = ps.connected_gnp(40, 0.1, seed=3)
     net = ps.PinnedNetwork.from_graph(G, pinned=[0, 5, 9], c=0.8, tau_r=0.2, tau_p=0.3)
-    prob = _Problem(net)
+    prob = CharacteristicMatrix.from_network(net)
     roots = ps.rightmost_roots(net, 6)
     alpha = 0.5 * (roots[0].value.real + roots[-1].value.real)
-    ref = _count(prob, alpha)
+    ref = _count(prob, alpha).count
     assert ref == sum(r.multiplicity for r in roots if r.value.real > alpha)
     for known in [roots, roots[:1], [roots[0].value + 0.05, -0.3 + 0.2j, -0.3 - 0.2j]]:
-        assert _count(_Problem(net), alpha, known=known) == ref
+        assert _count(CharacteristicMatrix.from_network(net), alpha, known=known).count == ref
 
 
 def test_unstable_network():
@@ -353,14 +353,14 @@ def test_bad_dps_and_root():
 def test_long_pinning_delay_and_both_normalisers_agree():
     # tau_p ~ 11: the Lambert-W zeros of the decoupled normaliser are dense along the
     # imaginary axis; only those inside the contour's height are enumerated.
-    from pinsym.spectrum import _count
+    from pinsym.spectrum.certificate import _count
 
     net = ps.PinnedNetwork.from_graph(nx.random_labeled_tree(30, seed=1), pinned=[3], c=1.5, tau_p=10.9695)
     r = ps.dominant_root(net)
     assert abs(r.value.real) < 1e-2 and r.value.imag > 0.1
-    prob = _Problem(net)
+    prob = CharacteristicMatrix.from_network(net)
     for alpha in [r.value.real - 5e-3, 0.0]:
-        assert _count(prob, alpha, normaliser="diagonal") == _count(prob, alpha, normaliser="delay-free")
+        assert _count(prob, alpha, normaliser="diagonal").count == _count(prob, alpha, normaliser="delay-free").count
 
 
 def test_lambert_zeros_against_the_branches():
@@ -369,7 +369,7 @@ def test_lambert_zeros_against_the_branches():
     # delay (or c = 0) the one zero is -(kk + c)
     from scipy.special import lambertw
 
-    from pinsym.spectrum import _scalar_zeros_many
+    from pinsym.spectrum.lambert import _scalar_zeros_many
 
     rng = np.random.default_rng(0)
     for _ in range(60):
@@ -387,7 +387,7 @@ def test_lambert_zeros_against_the_branches():
 
 
 def test_eigendecomposition_cache_is_keyed_by_the_matrix():
-    from pinsym.spectrum import _eigh_cached
+    from pinsym.spectrum.lowrank import _eigh_cached
 
     rng = np.random.default_rng(1)
     M = rng.standard_normal((6, 6))

@@ -1,6 +1,7 @@
 """Chebyshev collocation of the infinitesimal generator, and its shift-invert operator.
 
-Private helpers of :mod:`pinsym.spectrum`.  The delay equation
+Private module of :mod:`pinsym.spectrum` (the search, :mod:`~pinsym.spectrum.search`, explores
+it with shift-invert Arnoldi).  The delay equation
 ``y' = -K y + A y(t - tau_r) - c D y(t - tau_p)`` has, on the state space
 ``C([-tau, 0], R^n)`` with ``tau = max(tau_r, tau_p)``, the infinitesimal generator
 ``(A phi)(theta) = phi'(theta)`` with the domain condition
@@ -15,6 +16,24 @@ shift-invert operator ``(A_N - sigma I)^{-1}`` costs one factorisation of the
 ``n x n`` matrix ``S(sigma) = sigma I + K - e_r(sigma) A + c e_p(sigma) D`` per shift,
 where ``e_k(sigma)`` is the collocation approximation of ``exp(-sigma tau_k)``, plus
 ``O(n N)`` work per application.  This is what makes large sparse networks feasible.
+
+===============================  ==================================================================
+:class:`Collocation`             the collocated generator of one network with ``N`` intervals
+:meth:`Collocation.dense_matrix` its full matrix of order ``n (N + 1)``
+:meth:`Collocation.shift_invert` ``(A_N - sigma I)^{-1}`` as a function, and ``S(sigma)``'s LU
+:func:`cheb`                     Chebyshev points and differentiation matrix
+:func:`lagrange_row`             the Lagrange basis on Chebyshev points at one point
+===============================  ==================================================================
+
+Examples
+--------
+Without delays the collocation is the matrix ``-(L + c D)`` itself (``N = 0``):
+
+>>> import numpy as np
+>>> from pinsym._delta import CharacteristicMatrix
+>>> kit = CharacteristicMatrix.from_arrays([1.0, 1.0], np.array([[0., 1.], [1., 0.]]), d=[1.0, 0.0], c=1.0)
+>>> Collocation(kit, 8).dense_matrix().tolist()
+[[-2.0, 1.0], [1.0, -1.0]]
 """
 
 from __future__ import annotations
@@ -22,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = []
+__all__ = ["Collocation", "cheb", "lagrange_row"]
 
 
 def cheb(N):
@@ -57,7 +76,15 @@ def lagrange_row(x, xstar):
 
 
 class Collocation:
-    """The collocated generator of a :class:`pinsym.spectrum._Problem` with ``N`` intervals."""
+    """The collocated generator of a network with ``N`` intervals.
+
+    Parameters
+    ----------
+    prob : CharacteristicMatrix
+        The network's kit (:class:`pinsym._delta.CharacteristicMatrix`).
+    N : int
+        Number of collocation intervals (0 without delays).
+    """
 
     #: a delay with ``tau * scale`` below this is treated as zero by the *search* (the
     #: rightmost roots move by O(tau * scale) relative, and the other roots have real parts

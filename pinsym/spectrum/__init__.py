@@ -1,0 +1,245 @@
+"""Exact rightmost characteristic roots of the delayed pinned network.
+
+The characteristic matrix of eq. (pintransdelayM) is
+
+    Delta(lam) = lam I + K - A exp(-lam tau_r) + c D exp(-lam tau_p),
+
+eq. (chpintransdelay) of the paper.  The roots of ``det Delta`` are found in three
+steps that check one another:
+
+1. **Global location** (:mod:`~pinsym.spectrum.search`).  Chebyshev collocation of the
+   infinitesimal generator (:mod:`~pinsym.spectrum.collocation`), explored by shift-invert Arnoldi: every shift
+   ``sigma`` returns *all* collocation eigenvalues in a disc around it, and the
+   discs are placed until they cover the region where the wanted roots can lie.
+2. **Polish** (:mod:`~pinsym.spectrum.polish`).  Each candidate is refined by two-sided Rayleigh-functional Newton
+   (nonlinear inverse iteration) on the exact ``Delta`` to full double precision.
+   The number ``N`` of collocation intervals is doubled until the polished roots
+   agree with their collocation estimates (the convergence test).
+3. **Certificate** (:mod:`~pinsym.spectrum.certificate`).  The argument principle counts the roots with ``Re lam > alpha``
+   in an a-priori box ``[alpha, X] x [-Y, Y]`` (from the numerical range of the
+   characteristic equation, capped by Gershgorin's
+   ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``); the count
+   must equal the number of roots found there, so no root to the right of the reported
+   ones can have been missed.  The phase of ``det Delta`` is normalised so that it varies
+   slowly: for a symmetric ``A`` with ``tau_r = 0`` or equal degrees, by the matrix
+   determinant lemma (``det Delta = prod_i b_i(lam) det(I_m + ...)``, an ``m x m``
+   determinant for ``m`` pinned nodes, with the zeros of the ``b_i`` in closed form);
+   otherwise by the same network without delays, or by the decoupled nodes (Lambert W).
+   Roots already found are divided out exactly.
+
+The characteristic matrix itself (``Delta``, its derivatives, factorisation, null vectors,
+backward error and root box) is the kit :class:`pinsym._delta.CharacteristicMatrix`.
+
+=====================================  ============================================================
+:func:`characteristic_matrix`          ``Delta(lam)``, eq. (chpintransdelay)
+:func:`root_bound`                     the Gershgorin radius of the roots right of ``alpha``
+:func:`rightmost_roots`                the ``k`` rightmost roots, certified (a list of :class:`Root`)
+:func:`dominant_root`                  the rightmost root
+:func:`count_roots_right_of`           the number of roots right of ``alpha`` (argument principle)
+:func:`is_stable`                      whether every root has ``Re lam < 0``
+:func:`refine`                         a root to ``dps`` digits (mpmath)
+:class:`Root`                          a root: value, residual, multiplicity, iterations, method
+:data:`VERIFY_MAX_N`                   the largest network certified by default
+:data:`UNCERTIFIED_EXTRA_DISCS`        extra Arnoldi discs of the search without certificate
+:class:`CertificateWarning`            roots returned without certificate
+:class:`CertificateTooCostly`          the certificate's contour would need too many samples
+=====================================  ============================================================
+
+Modules: :mod:`~pinsym.spectrum.search` (the search, :class:`~pinsym.spectrum.search._Search`),
+:mod:`~pinsym.spectrum.collocation` (the collocated generator),
+:mod:`~pinsym.spectrum.polish` (Newton, residual inverse iteration, the mpmath loop),
+:mod:`~pinsym.spectrum.certificate` (the count), :mod:`~pinsym.spectrum.winding` (the contour
+walk), :mod:`~pinsym.spectrum.normalisers`, :mod:`~pinsym.spectrum.lowrank` (the determinant
+lemma), :mod:`~pinsym.spectrum.lambert` (closed-form zeros), :mod:`~pinsym.spectrum.results`
+(:class:`Root`, :class:`~pinsym.spectrum.results.Count` and the exceptions).
+
+Examples
+--------
+One pinned node alone is ``y' = -c y(t - tau)``, whose roots are ``W_k(-c tau)/tau``:
+
+>>> import numpy as np
+>>> from scipy.special import lambertw
+>>> from pinsym.model import PinnedNetwork
+>>> from pinsym.spectrum import dominant_root
+>>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+>>> r = dominant_root(net)
+>>> bool(abs(r.value - lambertw(-1.0, 0)) < 1e-13)
+True
+"""
+
+from __future__ import annotations
+
+from .. import _validate as _v
+from .._delta import CharacteristicMatrix
+from .certificate import VERIFY_MAX_N, _count
+from .polish import _refine_mp
+from .results import CertificateTooCostly, CertificateWarning, Root
+from .search import _Search
+
+__all__ = [
+    "Root",
+    "characteristic_matrix",
+    "rightmost_roots",
+    "dominant_root",
+    "count_roots_right_of",
+    "is_stable",
+    "refine",
+    "root_bound",
+    "VERIFY_MAX_N",
+    "UNCERTIFIED_EXTRA_DISCS",
+    "CertificateWarning",
+    "CertificateTooCostly",
+]
+
+
+def characteristic_matrix(net, lam):
+    """``Delta(lam) = lam I + K - A e^{-lam tau_r} + c D e^{-lam tau_p}``, eq. (chpintransdelay).
+
+    Returns a dense complex ``(n, n)`` array, or a scipy.sparse CSC matrix when ``net.L``
+    is sparse.
+
+    >>> import numpy as np
+    >>> from pinsym.model import PinnedNetwork
+    >>> net = PinnedNetwork(np.array([[1., -1.], [-1., 1.]]), pinned=[0], c=2.0, tau_r=0.0, tau_p=0.0)
+    >>> characteristic_matrix(net, 0.0).real.tolist()
+    [[3.0, -1.0], [-1.0, 1.0]]
+    """
+    lam = _v.complex_number("lam", lam)
+    return CharacteristicMatrix.from_network(net).matrix(lam)
+
+
+def root_bound(net, alpha=0.0):
+    """A-priori bound ``R``: every root with ``Re lam >= alpha`` has ``|lam| <= R``.
+
+    From Gershgorin's theorem applied to ``Sigma(lam) = -K + A e^{-lam tau_r} - c D e^{-lam tau_p}``,
+    of which every root is an eigenvalue:
+    ``R = max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``.
+    """
+    alpha = _v.real("alpha", alpha)
+    return CharacteristicMatrix.from_network(net).bound(alpha)
+
+
+#: without the certificate (``verify=False``), networks of fewer than 3000 nodes get up to this
+#: many more Arnoldi discs over the root box (see ``benchmarks/bench_coverage.py``); read at
+#: each call of :func:`rightmost_roots`, so that the benchmark can set it
+UNCERTIFIED_EXTRA_DISCS = 4
+
+# VERIFY_MAX_N (``verify=None`` certifies networks of at most this many nodes) is defined with
+# the certificate, pinsym.spectrum.certificate, whose cost it bounds.
+
+
+def rightmost_roots(net, k=6, *, verify=None):
+    """The ``k`` rightmost characteristic roots, certified.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+    k : int
+        Number of distinct roots wanted (a conjugate pair counts two; if the ``k``-th
+        root has a conjugate partner, the partner is returned too).
+    verify : bool or None
+        Certify with the argument principle that no root to the right of the last
+        one returned was missed.  ``None`` (default) certifies when
+        ``net.n <= VERIFY_MAX_N`` and the contour is affordable (otherwise it warns
+        with :class:`CertificateWarning`); ``True`` certifies or raises; without a
+        certificate the result rests on the collocation search (shift-invert Arnoldi
+        discs around the shifts) alone, which can miss roots far up the imaginary axis.
+
+    Returns
+    -------
+    list of Root
+        Sorted by decreasing real part; of a conjugate pair, ``Im > 0`` first.
+
+    Raises
+    ------
+    ConvergenceError
+        If the search cannot reconcile the roots found with the root count.
+    """
+    k = _v.integer("k", k, minimum=1)
+    mode = ("auto" if net.n <= VERIFY_MAX_N else False) if verify is None else ("strict" if verify else False)
+    return _Search(CharacteristicMatrix.from_network(net)).rightmost(int(k), verify=mode,
+                                                                extra_discs=UNCERTIFIED_EXTRA_DISCS)
+
+
+def dominant_root(net, *, verify=None):
+    """The rightmost characteristic root (of a conjugate pair, the member with ``Im >= 0``).
+
+    With ``verify=True`` the argument principle certifies that no root lies to its
+    right; ``None`` (default) does so for ``net.n <= VERIFY_MAX_N`` (see
+    :func:`rightmost_roots`).
+
+    >>> import numpy as np
+    >>> from pinsym.model import PinnedNetwork
+    >>> L = np.array([[1., -1.], [-1., 1.]])
+    >>> r = dominant_root(PinnedNetwork(L, pinned=[0], c=1.0))   # no delay: eig(-(L + cD))
+    >>> round(r.value.real, 12), r.multiplicity
+    (-0.381966011250, 1)
+    """
+    roots = rightmost_roots(net, 1, verify=verify)
+    return max(roots[:2], key=lambda r: (round(r.value.real, 12), r.value.imag))
+
+
+def count_roots_right_of(net, alpha=0.0):
+    """Number of characteristic roots with ``Re lam > alpha``, with multiplicity.
+
+    The argument principle on a box ``[alpha, X] x [-Y, Y]`` that contains every root with
+    ``Re lam >= alpha`` (a numerical-range bound, inside the Gershgorin radius of
+    :func:`root_bound`), applied to ``det Delta`` divided by a normaliser with known zeros so
+    that the phase to track varies slowly: the low-rank factor ``prod_i b_i`` when ``A`` is
+    symmetric and ``tau_r = 0`` or all degrees are equal (then each sample is an ``m x m``
+    determinant, ``m`` = number of pinned nodes <= 64), else the network without delays
+    (``n <= VERIFY_MAX_N``) or the decoupled nodes ``lam + L_ii + c d_i e^{-lam tau_p}``
+    (Lambert W zeros).  The phase is sampled adaptively: steps below ``(pi/6)`` over an
+    estimate of the phase speed, and phase increments below ``pi/4``.
+
+    Raises
+    ------
+    ConvergenceError
+        If a root lies on (or within rounding of) the line ``Re lam = alpha``.
+    """
+    alpha = _v.real("alpha", alpha)
+    return _count(CharacteristicMatrix.from_network(net), alpha).count
+
+
+def is_stable(net):
+    """Whether every characteristic root has ``Re lam < 0``.
+
+    Certified by the argument principle for ``net.n <= VERIFY_MAX_N`` (pass
+    ``verify=True`` to :func:`dominant_root` to certify larger networks).  A root on the
+    imaginary axis (to within ``1e-12`` relative) counts as not stable.
+    """
+    r = dominant_root(net)
+    return bool(r.value.real < -1e-12 * max(1.0, abs(r.value)))
+
+
+def refine(net, root, dps=50, *, maxit=50):
+    """Refine a root to ``dps`` significant digits with mpmath.
+
+    Two-sided Rayleigh-functional Newton on ``Delta`` in ``dps + 10`` digits of working
+    precision; the entries of ``L`` are taken as the exact binary numbers they are.
+    Cost is ``O(n^3)`` multiprecision operations per step: meant for checking, for
+    networks of up to a few hundred nodes.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+    root : Root or complex
+        Starting value, e.g. from :func:`dominant_root`.
+    dps : int
+        Decimal digits wanted.
+
+    Returns
+    -------
+    mpmath.mpc
+
+    >>> import mpmath as mp
+    >>> from pinsym.model import PinnedNetwork
+    >>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+    >>> with mp.workdps(40):
+    ...     z = refine(net, dominant_root(net), dps=40)
+    ...     abs(z - mp.lambertw(-1)) < mp.mpf(10) ** -38
+    True
+    """
+    dps = _v.dps(dps, minimum=5)
+    lam0 = root.value if isinstance(root, Root) else _v.complex_number("root", root)
+    return _refine_mp(CharacteristicMatrix.from_network(net), lam0, dps, maxit)

@@ -1,0 +1,265 @@
+"""The certificate: an argument-principle count of the roots right of a line.
+
+Private module of :mod:`pinsym.spectrum`.  Every root with ``Re lam >= alpha`` lies in the box
+``[alpha, X] x [-Y, Y]`` of :meth:`pinsym._delta.CharacteristicMatrix.box`; the winding of
+``det Delta`` around it (:mod:`~pinsym.spectrum.winding`), divided by a normaliser with known
+zeros (:mod:`~pinsym.spectrum.normalisers`, or the low-rank determinant lemma of
+:mod:`~pinsym.spectrum.lowrank`) and by the roots already known (:class:`_Deflation`), counts
+the roots inside.  The search (:mod:`~pinsym.spectrum.search`) compares the count with the
+roots it found.
+
+===============================  ==================================================================
+:class:`Certificate`             the counts of one network; owns its low-rank factorisation
+:meth:`Certificate.count`        the count right of ``alpha`` (a :class:`Count` record)
+:func:`_count`                   the same for a one-off count
+:class:`_Deflation`              known roots divided out of ``det Delta``, and their principal parts
+:func:`_count_box`               the counting box right of ``alpha``, slightly enlarged
+===============================  ==================================================================
+
+Examples
+--------
+Two roots of ``y' = -2 y(t - 1)`` lie right of the imaginary axis (``2 > pi / 2``):
+
+>>> from pinsym._delta import CharacteristicMatrix
+>>> from pinsym.model import PinnedNetwork
+>>> prob = CharacteristicMatrix.from_network(PinnedNetwork([[0.0]], pinned=[0], c=2.0, tau_p=1.0))
+>>> c = _count(prob, 0.0)
+>>> c.count, c.normaliser, c.count == c.normaliser_zeros + c.known_inside + c.winding
+(2, 'low-rank', True)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from .lowrank import _count_lowrank, _LowRank
+from .normalisers import _DelayFreeNormaliser, _DiagonalNormaliser
+from .results import Count, Root
+from .winding import _inside, _winding
+
+__all__ = ["VERIFY_MAX_N", "Certificate", "_count", "_Deflation", "_count_box"]
+
+#: ``verify=None`` certifies networks of at most this many nodes: the certificate samples
+#: the contour at O(n) points (the phase of ``det Delta`` moves with every nearby root), each
+#: a factorisation, so it costs O(n) times the search above a few thousand nodes.
+VERIFY_MAX_N = 2000
+
+
+class Certificate:
+    """Argument-principle counts for one network (see :func:`pinsym.spectrum.count_roots_right_of`).
+
+    Parameters
+    ----------
+    prob : CharacteristicMatrix
+
+    Attributes
+    ----------
+    lowrank_applies : bool
+        Whether ``"auto"`` counts use the low-rank determinant lemma (:class:`_LowRank`), whose
+        factorisation is built on the first such count and kept for the later ones.
+    """
+
+    def __init__(self, prob):
+        self.prob = prob
+        self.lowrank_applies = bool(_LowRank.applies(prob))
+        self._lowrank = None
+
+    def lowrank(self):
+        """The low-rank factorisation of the network, built on first use."""
+        if self._lowrank is None:
+            self._lowrank = _LowRank(self.prob)
+        return self._lowrank
+
+    def count(self, alpha, *, known=(), max_points=50000, normaliser="auto"):
+        """Argument-principle count of roots with ``Re lam > alpha``.
+
+        The contour is the boundary of the box of :func:`_count_box` (only its upper half is
+        walked: the phase is conjugate-symmetric).
+
+        Parameters
+        ----------
+        alpha : float
+        known : sequence of Root or complex
+            Roots already found, divided out of the determinant (:class:`_Deflation`).
+        max_points : int
+            Most contour samples (factorisations) allowed; the low-rank count allows 20 times
+            more of its cheaper samples.
+        normaliser : str
+            ``"low-rank"``, ``"delay-free"``, ``"diagonal"`` or ``"auto"`` (low-rank where it
+            applies, else delay-free up to ``VERIFY_MAX_N`` nodes).
+
+        Returns
+        -------
+        Count
+
+        Raises
+        ------
+        CertificateTooCostly
+            If the contour would need more than ``max_points`` samples.
+        ConvergenceError
+            If a root lies on (or within rounding of) the contour.
+        """
+        prob = self.prob
+        box = _count_box(prob, alpha)
+        if box is None:
+            return Count(0)
+        if normaliser == "auto" and self.lowrank_applies:
+            normaliser = "low-rank"
+        if normaliser == "low-rank":
+            return _count_lowrank(self.lowrank(), box, max_points, known)
+        if normaliser == "auto":
+            normaliser = "delay-free" if prob.n <= VERIFY_MAX_N else "diagonal"
+        _, Xb, Yb = box
+        hmax = ((Xb - alpha) + 2 * Yb) / 24.0  # of the length of the walked path
+        hmin = 1e-9 * prob.scale()
+        norm = (_DelayFreeNormaliser(prob, box) if normaliser == "delay-free"
+                else _DiagonalNormaliser(prob, box, hmax))
+        defl = _Deflation(prob, known, box)
+        evaluate = _sampler(prob, alpha, norm, defl, hmax, hmin)
+        w, npts = _winding(evaluate, box, hmax, hmin, max_points, batch=False)
+        count = norm.zero_count + defl.inside + w
+        if count < 0:
+            raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
+        return Count(count, npts, norm.name, norm.zero_count, defl.inside, w)
+
+
+def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
+    """Argument-principle count of roots with ``Re lam > alpha`` (see count_roots_right_of):
+    :meth:`Certificate.count` of a new :class:`Certificate`.  Returns a :class:`Count`."""
+    return Certificate(prob).count(alpha, known=known, max_points=max_points, normaliser=normaliser)
+
+
+def _count_box(prob, alpha):
+    """``(alpha, X, Y)``: the box of :meth:`~pinsym._delta.CharacteristicMatrix.box` enlarged by
+    rounding margins (and made at least a tenth as high as wide: a flat box would graze real
+    roots), or ``None`` if it is empty."""
+    X, Y = prob.box(alpha)
+    if alpha >= X:
+        return None
+    scale = prob.scale()
+    Xb = X + 1e-3 * (X - alpha) + 1e-9 * scale
+    Yb = max(Y * (1 + 1e-3) + 1e-9 * scale, 0.1 * (Xb - alpha))
+    return (alpha, Xb, Yb)
+
+
+def _sampler(prob, alpha, norm, defl, hmax, hmin):
+    """``evaluate(z)`` for :func:`_winding`: phase of ``f = det Delta / (N prod (lam - r_j))`` and
+    a safe step at each point, one factorisation of ``Delta`` per point.
+
+    Step control: ``f'/f = tr Y`` with ``Y = Delta^{-1} Delta' - N^{-1} N' - sum_j P_j / (lam - r_j)``,
+    and the phase of ``f`` moves along the contour at ``|Im tr Y|``.  Hutchinson estimates of
+    ``|tr Y|`` and ``||Y||_F`` from four Rademacher probes (``E z^H Y z = tr Y``,
+    ``E ||Y z||^2 = ||Y||_F^2``); their sum bounds the phase speed both when an unknown root is
+    near (``||Y||_F ~ 1/distance``) and when many far ones add up (``|tr Y|``).  The step is kept
+    below ``(pi/6) / speed``."""
+    rng = np.random.default_rng(99)
+    probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
+
+    def phase(lam):
+        """Phase of f at lam (mod 2 pi) and a safe step from lam."""
+        F = prob.factor(lam)
+        if F.singular:
+            raise ConvergenceError(
+                f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
+                f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
+        ph, _ = F.phase_logabs(prob.parity_cache)
+        nph, nprobe = norm(lam, probes, F)
+        with np.errstate(over="ignore", invalid="ignore"):  # huge near a root: a tiny step
+            Ym = F.solve(prob.d_lam(lam, probes)) - nprobe - defl.principal(lam, probes)
+            fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=0)))
+            tr = abs(np.mean(np.sum(probes.conj() * Ym, axis=0)))
+        speed = fro + tr if np.isfinite(fro) else np.inf
+        speed += norm.speed(lam, hmin)
+        h = (np.pi / 6) / speed if speed > 0 else hmax
+        return ph - nph - defl.phase(complex(lam)), float(np.clip(h, hmin, hmax))
+
+    def evaluate(z):
+        out = [phase(lam) for lam in z]
+        return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+    return evaluate
+
+
+class _Deflation:
+    """Known roots divided out of ``det Delta``: ``f = det Delta / (N prod_j (lam - r_j)^{m_j})``.
+
+    Dividing by the known factors is exact bookkeeping (the count adds the ``m_j`` of the
+    ``r_j`` inside the contour), so it is valid whatever the ``r_j`` are.  It pays because
+    the known roots are the ones next to the contour: with them divided out the phase of
+    ``f`` varies slowly there.  For the step control the principal parts
+    ``V_j S_j^{-1} W_j^H Delta'(r_j) / (lam - r_j)`` (``S_j = W_j^H Delta'(r_j) V_j``; the
+    residue of ``Delta^{-1} Delta'`` at a semisimple root) are subtracted from
+    ``Delta^{-1} Delta'``, so that a probe sees only the roots that are not known.  A root
+    whose null bases do not give a well-conditioned ``S_j`` (a Jordan chain) keeps its pole
+    in the step control, which is then merely cautious near it.
+
+    Parameters
+    ----------
+    prob : CharacteristicMatrix
+    known : sequence of Root or complex
+    box : tuple
+        ``(alpha, X, Y)``, the counting box.
+    """
+
+    def __init__(self, prob, known, box):
+        pts, mult = [], []
+        for r in known:
+            lam, m = (r.value, r.multiplicity) if isinstance(r, Root) else (complex(r), 1)
+            if lam.imag < 0:
+                continue  # its conjugate partner is in the list (or is added below)
+            pts.append(lam)
+            mult.append(m)
+        self.r = np.array(pts, dtype=complex)
+        self.m = np.array(mult, dtype=float)
+        self.inside = sum(int(m) * _inside([lam, lam.conjugate()] if lam.imag else [lam], box)
+                          for lam, m in zip(pts, mult))
+        self.V, self.U, self.rp = _principal_parts(prob, pts, mult, box)
+        # both members of each pair, for the phase
+        conj = self.r.imag != 0
+        self.r_all = np.concatenate([self.r, self.r[conj].conj()])
+        self.m_all = np.concatenate([self.m, self.m[conj]])
+
+    def phase(self, lam):
+        """``arg prod_j (lam - r_j)^{m_j}`` (both members of each pair)."""
+        if not self.r_all.size:
+            return 0.0
+        return float(np.sum(self.m_all * np.angle(lam - self.r_all)))
+
+    def principal(self, lam, probes):
+        """The principal parts of ``Delta^{-1} Delta'`` at the known roots, applied to ``probes``."""
+        if self.V is None:
+            return 0.0
+        return self.V @ ((self.U @ probes) / (lam - self.rp)[:, None])
+
+
+def _principal_parts(prob, pts, mult, box):
+    """``(V, U, rp)``: the principal parts ``V_j U_j / (lam - r_j)`` of ``Delta^{-1} Delta'`` at
+    the known roots ``pts`` near the contour (``U_j = S_j^{-1} W_j^H Delta'(r_j)``), stacked with
+    the pole ``rp`` of each column; ``(None, None, None)`` if there is none."""
+    alpha, Xb, Yb = box
+    V_all, U_all, rr = [], [], []
+    for lam, m in zip(pts, mult):
+        # the step control needs the principal part only near the contour
+        near = (lam.real > alpha - 0.5 * (Xb - alpha) - 0.1 * Yb and abs(lam.imag) < 1.5 * Yb)
+        if not near:
+            continue
+        bases = prob.null_spaces(lam, int(m))
+        if bases is None:
+            continue
+        V, W = bases
+        dV = prob.d_lam(lam, V)
+        S = W.conj().T @ dV
+        if not np.all(np.isfinite(S)):
+            continue
+        smin = np.linalg.svd(S, compute_uv=False)[-1]
+        if smin <= 1e-6 * np.linalg.norm(dV):
+            continue  # W^H Delta' V (nearly) singular: a Jordan chain, no simple pole to remove
+        U = np.linalg.solve(S, prob.d_lam(lam, W, adjoint=True).conj().T)  # S^{-1} W^H Delta'(lam)
+        for VV, UU, rt in ([(V, U, lam)] if lam.imag == 0 else [(V, U, lam), (V.conj(), U.conj(), lam.conjugate())]):
+            V_all.append(VV)
+            U_all.append(UU)
+            rr.append(np.full(VV.shape[1], rt))
+    if not V_all:
+        return None, None, None
+    return np.hstack(V_all), np.vstack(U_all), np.concatenate(rr)

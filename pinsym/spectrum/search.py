@@ -1,0 +1,427 @@
+"""The global search: collocation eigenvalues by shift-invert Arnoldi, clustered and polished.
+
+Private module of :mod:`pinsym.spectrum`.  :class:`_Search` finds the ``k`` rightmost roots of
+one network in steps that hand each other records:
+
+1. :meth:`_Search._converge` doubles the number ``N`` of collocation intervals
+   (:mod:`~pinsym.spectrum.collocation`) until an :meth:`_Search._explore` of it returns polished
+   roots that agree with their collocation estimates;
+2. :meth:`_Search._explore` runs Arnoldi at the shifts (:class:`_ArnoldiRuns`, one
+   :class:`ArnoldiRun` each), groups the collocation eigenvalues and polishes the rightmost
+   groups (:mod:`~pinsym.spectrum.polish`), and returns an :class:`Exploration`;
+3. :meth:`_Search._certify` compares the argument-principle count
+   (:class:`~pinsym.spectrum.certificate.Certificate`) right of a line in the gap below the
+   roots with the roots found there, and explores more shifts until they agree; without the
+   certificate :meth:`_Search._uncovered` places a few more discs over the root box instead.
+
+===============================  ==================================================================
+:class:`_Search`                 the search of one network: :meth:`~_Search.rightmost`
+:class:`Exploration`             the result of one exploration (roots, estimates, discs, ...)
+:class:`ArnoldiRun`              the collocation eigenvalues of one shift, and its factorisation
+:class:`_ArnoldiRuns`            the Arnoldi runs of one search, keyed on ``(N, shift, nev)``
+:func:`_gap_alpha`               the counting line in the gap left of the returned roots
+:func:`_cluster`                 polished roots merged, with multiplicities
+:func:`_cluster_eig`             eigenvalues merged (the delay-free case)
+:func:`_take`                    the first ``k`` roots, with the partner of a split pair
+===============================  ==================================================================
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from .._delta import LU
+from ..errors import ConvergenceError
+from .certificate import Certificate
+from .collocation import Collocation
+from .polish import _RII_MIN_N, _polish, _polish_rii
+from .results import CertificateTooCostly, CertificateWarning, Root
+
+__all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns"]
+
+
+@dataclass(frozen=True)
+class ArnoldiRun:
+    """The collocation eigenvalues found by shift-invert Arnoldi at one shift.
+
+    Attributes
+    ----------
+    values : ndarray
+        The eigenvalues.
+    vectors : ndarray
+        Their eigenvectors' first ``n`` components (the value at ``theta = 0``), as columns.
+    radius : float
+        Every collocation eigenvalue within this distance of the shift is among ``values``
+        (``inf``: all of them, from a dense eigen-decomposition).
+    factor : LU
+        The factorisation of ``S(sigma)`` behind the shift-invert operator.
+    """
+
+    values: np.ndarray
+    vectors: np.ndarray
+    radius: float
+    factor: LU
+
+
+@dataclass(frozen=True)
+class Exploration:
+    """What one exploration of a collocation found.
+
+    Attributes
+    ----------
+    roots : tuple of Root
+        The polished roots, clustered, sorted by decreasing real part.
+    converged : bool
+        Whether the first ``k`` polished roots agree with their collocation estimates.
+    discs : tuple of (complex, float)
+        The Arnoldi shifts and the radii of their discs.
+    estimates : tuple of Root
+        Collocation estimates (not polished) of roots left of the ``k``-th one.
+    below : tuple of float
+        Real parts of roots and estimates left of the ``k``-th root.
+    coll : Collocation
+        The collocation explored.
+    nev : int
+        Eigenvalues asked of each Arnoldi run.
+    """
+
+    roots: tuple
+    converged: bool
+    discs: tuple
+    estimates: tuple
+    below: tuple
+    coll: Collocation
+    nev: int
+
+
+@dataclass(frozen=True)
+class _Group:
+    """Collocation eigenvalues that agree to ``1e-6`` relative: the first one's value and vector,
+    and how many each Arnoldi run found."""
+
+    est: complex
+    vector: np.ndarray
+    runs: dict
+
+
+class _ArnoldiRuns:
+    """The Arnoldi runs of one search, computed once per ``(N, shift, nev)`` (the collocation
+    matrix depends on ``N`` alone): the certificate's retries explore the same shifts again."""
+
+    def __init__(self, prob):
+        self.prob = prob
+        self._runs = {}
+
+    def get(self, coll, sigma, nev):
+        """The :class:`ArnoldiRun` of ``coll`` at shift ``sigma`` asking for ``nev`` eigenvalues."""
+        key = (coll.N, complex(sigma), nev)
+        if key not in self._runs:
+            self._runs[key] = self._run(coll, sigma, nev)
+        return self._runs[key]
+
+    def _run(self, coll, sigma, nev):
+        apply, S = coll.shift_invert(sigma)
+        size = coll.size
+        if size <= max(3 * nev, 200):
+            # small: dense eigen-decomposition of the collocation matrix
+            M = coll.dense_matrix()
+            ev, V = np.linalg.eig(M)
+            return ArnoldiRun(ev, V[: self.prob.n, :], np.inf, S)
+        nev = min(nev, size - 2)
+        op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
+        ncv = min(size, max(2 * nev + 1, 20))
+        rng = np.random.default_rng(2024)
+        v0 = rng.standard_normal(size) + 0j
+        try:
+            # tol bounds |d nu| / |nu|, i.e. |d lam| <= tol |lam - sigma|: far below what the
+            # polish and the 1e-6 convergence test need
+            nu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=1e-10, maxiter=2000)
+        except spla.ArpackNoConvergence as exc:
+            nu, V = exc.eigenvalues, exc.eigenvectors
+            if nu.size == 0:
+                raise ConvergenceError("Arnoldi did not converge", {"sigma": sigma}) from None
+        lam = sigma + 1.0 / nu
+        radius = float(np.max(np.abs(lam - sigma))) if nev < size - 2 else np.inf
+        return ArnoldiRun(lam, V[: self.prob.n, :], radius, S)
+
+
+class _Search:
+    """Collocation + Arnoldi exploration, polish and certification for one network.
+
+    Parameters
+    ----------
+    prob : CharacteristicMatrix
+    """
+
+    N0 = 8
+    NMAX = 256
+
+    def __init__(self, prob):
+        self.prob = prob
+        self.scale = prob.scale()
+        self.certificate = Certificate(prob)
+        self.runs = _ArnoldiRuns(prob)
+        # the generic certificate divides the polished roots out of the count (fewer samples),
+        # so it wants the roots next to the counting line polished; the low-rank one does not
+        self.polish_below = not self.certificate.lowrank_applies
+
+    def rightmost(self, k, verify=True, extra_discs=0):
+        """The ``k`` rightmost roots (see :func:`pinsym.spectrum.rightmost_roots`).
+
+        ``verify`` is ``"strict"`` (certify or raise), ``"auto"`` (certify, or warn with
+        :class:`CertificateWarning` if that is too costly) or false; without it, up to
+        ``extra_discs`` more Arnoldi discs are placed over the root box."""
+        p = self.prob
+        if p.tau_r == 0.0 and p.tau_p == 0.0:
+            roots = self._no_delay_roots()
+            if roots is not None:
+                return _take(roots, k)
+        state = self._converge(k)
+        out = _take(state.roots, k)
+        if not verify and state.coll.N and p.n < _RII_MIN_N:
+            # without the certificate, cover the root box right of the k-th root with up to four
+            # more Arnoldi discs: insurance, not a guarantee (on 150 random networks the search
+            # alone missed the dominant root 15 times, with the discs 3 times).  Not for large
+            # networks, where the discs are tiny and each costs seconds.
+            extra = self._uncovered(out, state.discs, max_extra=extra_discs)
+            if extra:
+                state = self._explore(state.coll, k, state.nev, extra_shifts=extra)
+                out = _take(state.roots, k)
+        if verify:
+            try:
+                out = self._certify(out, state, k)
+            except CertificateTooCostly as exc:
+                if verify == "strict":
+                    raise
+                warnings.warn(f"rightmost_roots: returned without certificate: {exc}", CertificateWarning,
+                              stacklevel=3)
+        return out
+
+    # -- eigenvalue case: no delays
+    def _no_delay_roots(self):
+        p = self.prob
+        if p.n <= 2000:
+            M = -(np.diag(p.k) - p.A_dense() + np.diag(p.c * p.d))
+            ev = np.linalg.eigvals(M)
+            return _cluster_eig(ev, self.scale)
+        return None
+
+    def _converge(self, k):
+        """Explore collocations of ``N = 8, 16, ...`` intervals until the polished roots agree with
+        their estimates; the last :class:`Exploration`."""
+        p = self.prob
+        N = self.N0 if p.n < _RII_MIN_N else 8
+        nev = min(max(2 * k + 6, 8), 60)  # estimates of the next roots also speed up the certificate
+        while True:
+            coll = Collocation(p, N)
+            state = self._explore(coll, k, nev)
+            if state.converged or N >= self.NMAX or coll.N == 0:
+                return state
+            N *= 2
+            if N > self.NMAX:
+                raise ConvergenceError("rightmost_roots: collocation did not converge",
+                                       {"N": N // 2})
+
+    def _uncovered(self, out, discs, max_extra):
+        """Shifts for up to ``max_extra`` more Arnoldi discs over the root box right of the last
+        root in ``out``, given the ``discs`` explored.  A disc of radius r around sigma holds every
+        collocation eigenvalue there; the candidates are the points of a grid of spacing 1.5 r
+        over the box (r of the first disc, which a new one is assumed to match), and the
+        uncovered one nearest the first shift is taken first, so that the searched region grows
+        outward from where the rightmost roots usually are."""
+        discs = list(discs)
+        if not discs or not np.isfinite(discs[0][1]) or discs[0][1] <= 0:
+            return []
+        alpha = min(r.value.real for r in out)
+        X, Y = self.prob.box(alpha)
+        if not (np.isfinite(X) and np.isfinite(Y)) or X <= alpha:
+            return []
+        s0, r0 = discs[0]
+        step = 1.5 * r0
+        nx_, ny_ = (min(int(np.ceil((X - alpha) / step)) + 1, 40), min(int(np.ceil(Y / step)) + 1, 40))
+        grid = (np.linspace(alpha, X, nx_)[:, None] + 1j * np.linspace(0.0, Y, ny_)[None, :]).ravel()
+        shifts = []
+        for _ in range(max_extra):
+            gap = np.min([np.abs(grid - c) - r for c, r in discs], axis=0)
+            open_ = np.flatnonzero(gap > 0)
+            if not open_.size:
+                break
+            i = open_[np.argmin(np.abs(grid[open_] - s0))]
+            shifts.append(complex(grid[i]))
+            discs.append((grid[i], r0))
+        return shifts
+
+    def _explore(self, coll, k, nev, extra_shifts=()):
+        """Arnoldi runs at the shifts, clustering of the collocation eigenvalues, and the
+        polish of the rightmost clusters (``k`` roots and two more distinct real parts).
+        Returns an :class:`Exploration`."""
+        shifts = [1e-3 * self.scale, *extra_shifts]
+        runs = [self.runs.get(coll, s, nev) for s in shifts]
+        groups = self._groups(runs)
+        polished, estimates, below = self._polish_groups(groups, k, [run.factor for run in runs])
+        roots = _cluster(polished, self.scale)
+        # convergence test: polished roots agree with their collocation estimates
+        converged = bool(roots) and all(
+            abs(lam - est) <= 1e-6 * self.scale * max(1.0, abs(lam) / self.scale)
+            for lam, _r, _i, _m, est in polished[: max(k, 1)])
+        discs = tuple((complex(s), run.radius) for s, run in zip(shifts, runs))
+        return Exploration(tuple(roots), converged, discs, tuple(estimates), tuple(below), coll, nev)
+
+    def _groups(self, runs):
+        """The collocation eigenvalues of the runs (``Im >= 0``), rightmost first, grouped when
+        they agree to ``1e-6`` relative: a list of :class:`_Group`."""
+        cand = []  # (lam_col, v, run)
+        for i, run in enumerate(runs):
+            lam, V = run.values, run.vectors
+            for j in range(lam.size):
+                if np.isfinite(lam[j]) and lam[j].imag >= -1e-9 * self.scale:
+                    cand.append((complex(lam[j]), V[:, j], i))
+        cand.sort(key=lambda t: -t[0].real)
+        groups = []
+        tol = 1e-6 * self.scale
+        for lam0, v0, i in cand:
+            for g in groups:
+                if abs(g.est - lam0) <= tol * max(1.0, abs(lam0) / self.scale):
+                    g.runs[i] = g.runs.get(i, 0) + 1
+                    break
+            else:
+                groups.append(_Group(lam0, v0, {i: 1}))
+        return groups
+
+    def _polish_groups(self, groups, k, factors):
+        """Polish the groups from the right until ``k`` roots and two more distinct real parts
+        are found (with the low-rank certificate, groups left of the ``k``-th root keep their
+        estimates).  Returns the polished roots ``(lam, residual, iterations, runs, estimate)``,
+        the estimates as :class:`Root` records and the real parts left of the ``k``-th root."""
+        p = self.prob
+        polished, estimates, below = [], [], []
+        nroots, kth_real = 0, None
+        for g in groups:
+            if kth_real is not None and len(below) >= 2 and self.polish_below:
+                break
+            est = g.est
+            with np.errstate(over="ignore"):
+                gersh = p.bound(est.real)
+            if not abs(est) <= 1.5 * gersh + self.scale:
+                continue  # outside every Gershgorin region: a spurious collocation eigenvalue
+            if (kth_real is not None and not self.polish_below
+                    and est.real < kth_real - 1e-5 * self.scale * max(1.0, abs(est) / self.scale)):
+                # left of the k-th root: its estimate is enough to place the counting line
+                # (and, for the low-rank certificate, to divide it out of the count)
+                below.append(est.real)
+                e = complex(est.real, 0.0) if abs(est.imag) <= 1e-6 * max(self.scale, abs(est)) else est
+                estimates.append(Root(e, np.nan, max(g.runs.values()), 0, "collocation"))
+                continue
+            if p.n >= _RII_MIN_N:  # with the factorisation of the shift whose disc found it
+                r = _polish_rii(p, est, g.vector, factors[min(g.runs)])
+            else:
+                r = _polish(p, est, g.vector)
+            lam = r.value
+            if not r.converged or abs(lam - est) > 1e-3 * self.scale * max(1.0, abs(lam) / self.scale):
+                continue  # no convergence, or Newton strayed to another root than the estimate's
+            polished.append((lam, r.residual, r.iterations, dict(g.runs), est))
+            if kth_real is None:
+                nroots += 1 if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)) else 2
+                if nroots >= k:
+                    kth_real = lam.real
+            elif lam.real < kth_real - 1e-9 * self.scale:
+                below.append(lam.real)
+        return polished, estimates, below
+
+    def _certify(self, out, state, k):
+        """Check with the argument principle that ``out`` are the rightmost roots, exploring more
+        shifts (and after three attempts a finer collocation) while the count disagrees with
+        the roots of ``state`` (an :class:`Exploration`) right of the counting line."""
+        for attempt in range(6):
+            alpha = _gap_alpha(out, state.roots, self.scale, state.below)
+            expected = sum(r.multiplicity for r in state.roots if r.value.real > alpha)
+            counted = self.certificate.count(alpha, known=list(state.roots) + list(state.estimates)).count
+            if counted == expected:
+                return [r for r in out]
+            # missed roots: explore more shifts up the imaginary axis and more eigenvalues
+            coll = state.coll
+            R = self.prob.box(alpha)[1]
+            ms = 4 * (attempt + 1)
+            shifts = [complex(max(alpha, 0.0) + 1e-3 * self.scale, R * (j + 1) / ms) for j in range(ms)]
+            nev = min(state.nev * 2, 200)
+            state = self._explore(coll, k, nev, extra_shifts=shifts)
+            if counted > expected and attempt >= 2:
+                coll = Collocation(self.prob, min(coll.N * 2, self.NMAX))
+                state = self._explore(coll, k, nev, extra_shifts=shifts)
+            out = _take(state.roots, k)
+        raise ConvergenceError(
+            f"rightmost_roots: {counted} roots counted right of Re = {alpha:.6g}, {expected} found",
+            {"alpha": alpha, "counted": counted, "found": expected})
+
+
+def _gap_alpha(out, roots, scale, below=()):
+    """A vertical line just left of the returned roots, in the middle of the gap to the next root
+    (from ``roots`` and the real parts ``below`` of estimates of the next ones)."""
+    last = min(r.value.real for r in out)
+    below = sorted({r.value.real for r in roots if r.value.real < last - 1e-9 * scale}
+                   | {float(b) for b in below if b < last - 1e-9 * scale}, reverse=True)
+    gap = (last - below[0]) if below else 0.2 * scale
+    return last - min(0.5 * gap, 0.1 * scale)
+
+
+def _cluster(polished, scale):
+    """Merge polished roots ``(lam, residual, iterations, runs, estimate)``.
+
+    ``runs`` maps each Arnoldi run to the number of collocation eigenvalues of the group
+    it found.  Groups that polish to one root add their counts run by run, and the
+    multiplicity is the largest count of one run (a run finds every copy within its
+    radius; different runs see the same eigenvalues again)."""
+    tol = 1e-7 * scale
+    groups = []
+    for lam, res, its, runs, _est in sorted(polished, key=lambda t: (-t[0].real, -t[0].imag)):
+        for g in groups:
+            if abs(g["lam"] - lam) <= tol * max(1.0, abs(lam) / scale):
+                for r, m in runs.items():
+                    g["runs"][r] = g["runs"].get(r, 0) + m
+                if res < g["res"]:
+                    g["lam"], g["res"], g["its"] = lam, res, its
+                break
+        else:
+            groups.append({"lam": lam, "res": res, "its": its, "runs": dict(runs)})
+    roots = []
+    for g in groups:
+        lam, m = g["lam"], max(g["runs"].values())
+        if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
+            roots.append(Root(complex(lam.real, 0.0), g["res"], m, g["its"]))
+        else:
+            lam = complex(lam.real, abs(lam.imag))
+            roots.append(Root(lam, g["res"], m, g["its"]))
+            roots.append(Root(lam.conjugate(), g["res"], m, g["its"]))
+    roots.sort(key=lambda r: (-round(r.value.real, 12), -r.value.imag))
+    return roots
+
+
+def _cluster_eig(ev, scale):
+    """Eigenvalues ``ev`` equal to ``1e-7 scale`` merged into roots (method ``"eig"``), with the
+    number merged as multiplicity."""
+    ev = np.sort_complex(ev)
+    tol = 1e-7 * scale
+    roots, used = [], np.zeros(ev.size, dtype=bool)
+    for i in range(ev.size):
+        if used[i]:
+            continue
+        same = np.flatnonzero(~used & (np.abs(ev - ev[i]) <= tol))
+        used[same] = True
+        lam = complex(ev[same].mean())
+        if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
+            lam = complex(lam.real, 0.0)
+        roots.append(Root(lam, 0.0, int(same.size), 0, "eig"))
+    roots.sort(key=lambda r: (-round(r.value.real, 12), -r.value.imag))
+    return roots
+
+
+def _take(roots, k):
+    """The first ``k`` of ``roots``, and the next one if it is the conjugate partner of the last."""
+    out = list(roots[:k])
+    if out and len(roots) > k and out[-1].value.imag > 0 and abs(roots[k].value - out[-1].value.conjugate()) < 1e-9 * (1 + abs(out[-1].value)):
+        out.append(roots[k])
+    return out
