@@ -21,7 +21,7 @@ from .criteria import (SinglePinBound, gershgorin_delay_bound, lambert_w_roots, 
                        small_c_coefficients, small_c_estimate, small_c_slope, tau_p_star)
 from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponent, simulate
 from .graphs import connected_gnp, pin_every, pin_random
-from . import charts, graphs, margins, paper, parallel, plotting, sweeps
+from . import charts, graphs, margins, paper, parallel, plotting, reproduce, sweeps
 
 __version__ = "0.1.0"
 

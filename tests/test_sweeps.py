@@ -60,9 +60,10 @@ def test_unknown_name_raises_attribute_error():
     assert not set(sweeps.__all__) & set(dir(sweeps))
 
 
-def test_importing_pinsym_does_not_warn():
+def test_importing_pinsym_does_not_warn_and_loads_its_modules():
     assert pinsym.sweeps is sweeps
-    code = "import pinsym, pinsym.sweeps, pinsym.paper, pinsym.parallel"
+    # a fresh interpreter: `import pinsym` alone makes these attributes (the notebooks use them)
+    code = "import pinsym; pinsym.sweeps, pinsym.paper, pinsym.parallel, pinsym.reproduce, pinsym.plotting"
     run = subprocess.run([sys.executable, "-W", "error::DeprecationWarning", "-c", code],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
