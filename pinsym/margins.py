@@ -1,36 +1,47 @@
-"""Exact pinning-delay margins, and checks of the paper's delay criteria against the engine.
+"""Delay margins: how large may the pinning delay ``tau_p`` (or the transmission delay ``tau_r``) be?
 
 =================================  ==========================================================
-:func:`crossing_delays`            all pinning delays at which a root sits on the imaginary
-                                   axis (frequency sweep of ``[Delta_0(j w)^{-1}]_PP``)
-:func:`exact_delay_margin`         the smallest destabilising ``tau_p`` (engine-certified)
-:func:`degree_l_network`           one pinned node of degree ``l``: star hub or node of K_{l+1}
-:func:`gershgorin_margin_table`    ``H(c, l)`` of Proposition 1 against exact margins
-:func:`lambert_engine_comparison`  Proposition single_pin_thm2's Lambert-W roots vs the engine
+:func:`delay_margin`               the smallest delay at which the network stops being
+                                   asymptotically stable, with the crossing frequency;
+                                   ``method="march"`` or ``"sweep"``
+:func:`solve_crossing`             Newton on ``(omega, tau)`` for ``det Delta(j omega; tau) = 0``
+:func:`crossing_delays`            every delay at which a root sits on the imaginary axis
+                                   (frequency sweep)
+:class:`Crossing`                  a root ``j omega`` at a delay ``tau``, with null vectors
+:class:`DelayMargin`               the result of :func:`delay_margin`, whichever the method
 =================================  ==========================================================
 
-These are the computations behind notebooks ``01-gershgorin-delay-bound`` and
-``03-lambert-w-homogeneous``.
+The curve of margins over a family of networks is :func:`pinsym.boundaries.stability_boundary`.
 
-Two exact delay margins, one result type
-----------------------------------------
-:func:`exact_delay_margin` (a frequency sweep over the band where crossings can occur, then
-root counts at ``tau_p = 0``, half and ``1 -+ gap`` times the first crossing) and
-:func:`pinsym.charts.delay_margin` (a march of the delay with root counts, then Newton on
-``Delta(j omega; tau) v = 0``) share no step but the engine's root count, and they have
-different weaknesses: a march could step over a narrow window of instability, which the sweep
-cannot; the sweep works with ``tau_p`` only and with dense ``n x n`` solves, the march and
-its continuation (:func:`pinsym.charts.stability_boundary`) also with ``tau_r`` and sparse
-networks.  Both are kept as cross-checks of each other (``tests/test_margins.py`` compares
-them) and both return :class:`pinsym.charts.DelayMargin`, with ``method`` naming the
-algorithm (``"sweep+count"`` here).
+Nothing here uses :mod:`pinsym.criteria`: a margin is certified by the root count of
+:mod:`pinsym.spectrum` on both sides of a crossing ``Delta(j omega; tau) v = 0`` solved to
+machine precision, so the propositions of [1]_ can be tested against it.
+
+Two algorithms, one answer
+--------------------------
+``method="march"`` (a march of the delay with root counts, then Newton on ``(omega, tau)``)
+and ``method="sweep"`` (a frequency sweep over the band where crossings can occur, then root
+counts) share no step but the engine's root count, and they have different weaknesses: a march
+could step over a narrow window of instability, which the sweep cannot; the sweep uses dense
+eigenvalue problems at every frequency and must find a crossing, while the march also reports
+networks unstable at zero delay or stable up to a given delay, and its crossing seeds the
+continuation of :func:`~pinsym.boundaries.stability_boundary`.  Both are kept as cross-checks
+of each other (``tests/test_margins.py`` compares them) and return one :class:`DelayMargin`,
+with ``method`` naming the algorithm.
 
 Examples
 --------
->>> from pinsym.margins import degree_l_network, exact_delay_margin
->>> net = degree_l_network("star", 1, c=1.0)          # 2-node path, one end pinned
->>> round(exact_delay_margin(net).value, 7)           # = tau_p^M of Prop. single_pin_thm1
-3.2809586
+One pinned node alone is ``y' = -c y(t - tau_p)``, which is stable iff ``c tau_p < pi/2``:
+
+>>> import math
+>>> from pinsym import PinnedNetwork
+>>> net = PinnedNetwork([[0.0]], pinned=[0], c=2.0)
+>>> m = delay_margin(net)
+>>> round(m.value / (math.pi / 4), 12), round(m.omega, 12), m.status, m.method
+(1.0, 2.0, 'crossing', 'march+newton')
+>>> s = delay_margin(net, method="sweep")
+>>> abs(s.value - m.value) < 1e-14, s.method
+(True, 'sweep+count')
 
 References
 ----------
@@ -40,355 +51,314 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import warnings
 
-import numpy as np
-import scipy.optimize as so
-
-from .charts import DelayMargin
-from .criteria import gershgorin_delay_bound, lambert_w_roots
-from .errors import AssumptionError, ConvergenceError, ParameterError
+from . import _march, _sweep
+from . import _validate as _v
+from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, PARAMETERS, VERIFY_DELTA, Crossing,
+                        DelayMargin, check_net, check_parameter, kit_of, newton)
+from ._march import BRACKET_RATIO, GROWTH, MAX_EVALUATIONS, UPPER_SCALE
+from ._sweep import CERTIFY_GAPS, SWEEP_LOG, SWEEP_PER_PERIOD, SWEEP_RTOL
+from .errors import AssumptionError, ParameterError
 from .model import PinnedNetwork
-from .spectrum import count_roots_right_of, dominant_root, is_stable, rightmost_roots
 
-__all__ = ["Crossing", "DelayMargin", "crossing_delays", "exact_delay_margin", "degree_l_network",
-           "MarginRow", "gershgorin_margin_table", "LambertComparison",
-           "lambert_engine_comparison"]
+__all__ = ["delay_margin", "solve_crossing", "crossing_delays", "Crossing", "DelayMargin",
+           "PARAMETERS", "METHODS", "AUTO_METHOD", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT",
+           "GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "SWEEP_LOG",
+           "SWEEP_PER_PERIOD", "CERTIFY_GAPS", "SWEEP_RTOL", "exact_delay_margin"]
 
-#: Points of the log-spaced part of the frequency sweep of :func:`crossing_delays`.
-SWEEP_LOG = 1500
-#: Relative distances from the margin at which stability / instability is certified (the
-#: first at which the argument principle is not troubled by a root near the axis).
-CERTIFY_GAPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
-#: Points per period ``2 pi / tau_r`` of the linear part of the sweep (``tau_r > 0``).
-SWEEP_PER_PERIOD = 24
+#: The values of ``method`` of :func:`delay_margin`.
+METHODS = ("auto", "march", "sweep")
+#: The method ``method="auto"`` picks.
+AUTO_METHOD = "march"
 
 
-@dataclass(frozen=True)
-class Crossing:
-    """A root ``j omega`` (``omega > 0``) of ``det Delta`` at pinning delay ``tau_p``."""
+def delay_margin(net, parameter="tau_p", method="auto", **options):
+    """The exact delay margin: the smallest delay at which ``net`` stops being asymptotically stable.
 
-    tau_p: float
-    omega: float
-
-
-def crossing_delays(net, n_log=SWEEP_LOG, per_period=SWEEP_PER_PERIOD):
-    """Pinning delays ``tau_p`` (ascending) at which ``det Delta`` has a root ``j omega``.
+    The delay ``parameter`` (``tau_p`` by default, or ``tau_r``) varies from 0; the other
+    parameters are those of ``net``.
 
     Parameters
     ----------
     net : PinnedNetwork
-        At least one pinned node and ``c > 0``; ``net.tau_r`` is used, ``net.tau_p`` is not.
-    n_log, per_period : int
-        Sweep resolution: ``n_log`` log-spaced frequencies, plus ``per_period`` points per
-        period ``2 pi / tau_r`` of ``e^{-j omega tau_r}`` when ``tau_r > 0``.
+        With ``c > 0`` and hypothesis (H).  Its value of ``parameter`` is ignored.
+    parameter : {"tau_p", "tau_r"}
+    method : {"auto", "march", "sweep"}
+        ``"march"``: march the delay from 0 with certified root counts, then Newton on
+        ``(omega, tau)``.  ``"sweep"``: sweep the frequency over the band where crossings
+        can occur, then confirm the first crossing by root counts.  ``"auto"`` (default) is
+        ``"march"`` (:data:`AUTO_METHOD`), which handles every network the sweep does and also
+        reports networks unstable at zero delay or stable up to ``upper``.
+    **options
+        For ``"march"``:
 
-    Returns
-    -------
-    list of Crossing
-        For every crossing frequency ``omega > 0`` the smallest ``tau_p > 0``; sorted by
-        ``tau_p``.  The later crossings ``tau_p + 2 pi k / omega`` are not listed.
+        upper : float, optional
+            Largest delay to examine.  Default ``UPPER_SCALE / R`` with ``R`` the a-priori
+            root bound at zero delay (:func:`pinsym.spectrum.root_bound`); the root count at
+            a delay ``tau`` costs ``O(R tau)`` factorisations.
+        start : float, optional
+            First delay of the march (default ``min(upper, 1 / (4 R))``).
+        delta : float
+            Relative offset of the final checks, ``tau* (1 -+ delta)`` (default 1e-6);
+            increased tenfold, up to ``MAX_VERIFY_DELTA``, when the crossing root moves too
+            slowly for the root count to tell it from the axis.
+        max_evaluations : int
+            Engine calls allowed before :class:`ConvergenceError` (default 80).
 
-    Notes
-    -----
-    With ``M(w) = j w I + K - A e^{-j w tau_r}`` (nonsingular for ``w != 0``: strict
-    diagonal dominance) and ``P`` the pinned set, ``det(M + c z D) = det M det(I + c z G)``
-    with ``G = [M^{-1}]_{PP}``, so ``j w`` is a root for ``z = e^{-j w tau_p}`` iff
-    ``-1/(c z)`` is an eigenvalue ``g`` of ``G(w)`` with ``|c g| = 1``; then
-    ``tau_p = (-arg(-1/(c g)) mod 2 pi) / w``.  Varah's bound
-    ``||M^{-1}||_inf <= 1 / min_i (sqrt(w**2 + L_ii**2) - L_ii)`` confines the crossings to
-    ``w**2 <= c**2 + 2 c max L_ii`` (the band of Proposition 1).  The sorted moduli
-    ``|g|_(1) >= |g|_(2) >= ...`` are continuous in ``w``; each change of sign of
-    ``c |g|_(k) - 1`` on the sweep is refined with Brent's method.  For a single pinned node
-    and ``tau_r = 0`` this is eq. (TT) of Proposition single_pin_thm1.
+        For ``"sweep"``:
 
-    Examples
-    --------
-    >>> net = PinnedNetwork([[0.0]], pinned=[0], c=2.0)      # y' = -2 y(t - tau_p)
-    >>> [round(x.tau_p, 12) for x in crossing_delays(net)]   # pi / (2 c)
-    [0.785398163397]
-    """
-    if net.m == 0:
-        raise AssumptionError("crossing_delays needs at least one pinned node; got pinned = ()")
-    if net.c <= 0:
-        raise ParameterError(f"c: the pinning strength must be > 0, got {net.c!r}")
-    K = np.asarray(net.degrees, dtype=float)
-    A = np.asarray(net.A.toarray() if net.is_sparse else net.A, dtype=float)
-    P = list(net.pinned)
-    c, tr = float(net.c), float(net.tau_r)
-    w_max = np.sqrt(c * c + 2 * c * K.max()) * (1 + 1e-9) + 1e-12
-    w_min = w_max * 1e-9
-    grid = [np.geomspace(w_min, w_max, int(n_log))]
-    if tr > 0:
-        grid.append(np.linspace(w_min, w_max, int(np.ceil(w_max * tr / (2 * np.pi) * per_period)) + 2))
-    ws = np.unique(np.concatenate(grid))
-
-    def moduli(w):
-        return np.sort(np.abs(np.linalg.eigvals(_G(w, K, A, P, tr))))[::-1]
-
-    mods = np.array([moduli(w) for w in ws])
-    out = []
-    for k in range(len(P)):
-        f = c * mods[:, k] - 1
-        for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
-            w = so.brentq(lambda x: c * moduli(x)[k] - 1, ws[i], ws[i + 1], xtol=1e-15, rtol=1e-14)
-            g = np.linalg.eigvals(_G(w, K, A, P, tr))
-            gk = g[np.argmin(np.abs(c * np.abs(g) - 1))]
-            phase = np.mod(-np.angle(-1 / (c * gk)), 2 * np.pi)
-            out.append(Crossing(tau_p=float(phase / w), omega=float(w)))
-    return sorted(out, key=lambda x: x.tau_p)
-
-
-def exact_delay_margin(net, parameter="tau_p", rtol=1e-3):
-    """The smallest pinning delay that destabilises ``net`` (its other parameters fixed).
-
-    Parameters
-    ----------
-    net : PinnedNetwork
-        Stable at ``tau_p = 0`` (hypothesis (H) suffices); ``net.tau_p`` is ignored.
-    parameter : {"tau_p"}
-        Only the pinning delay is supported.
-    rtol : float
-        Largest accepted relative half-width of the engine-certified bracket.
+        rtol : float
+            Largest accepted relative half-width of the certified bracket (default 1e-3).
+        n_log, per_period : int
+            Sweep resolution, as in :func:`crossing_delays`.
 
     Returns
     -------
     DelayMargin
-        :class:`pinsym.charts.DelayMargin` with ``method = "sweep+count"``,
-        ``status = "crossing"``, ``parameter = "tau_p"``: ``value`` is the first crossing of
-        the sweep (accurate to about ``1e-12`` relative), ``omega`` its frequency, ``bracket``
-        ``value * (1 -+ gap)`` with ``gap`` (also :attr:`~pinsym.charts.DelayMargin.gap`) the
-        first of ``CERTIFY_GAPS`` at which the count could be certified (it refuses to work
-        with a root within rounding of the imaginary axis), ``evaluations`` the engine calls
-        (``count_roots_right_of``).  ``speed`` and ``residual`` are not computed (NaN).
+        ``status`` is ``"crossing"`` (``value`` = the margin, ``omega`` = the crossing
+        frequency, ``crossing`` the :class:`Crossing` with its null vectors),
+        ``"unstable_at_zero"`` (``value = 0``; march only) or ``"stable_up_to_upper"``
+        (``value = inf``: no root reached the right half-plane on the march up to
+        ``upper``; this is not a proof of stability for all delays; march only).
 
     Raises
     ------
+    ParameterError
+        For a bad ``parameter``, ``method``, option (or an option of the other method), or
+        ``c == 0``.
+    HypothesisViolation
+        If (H) fails: then ``lam = 0`` is a root for every delay.
     AssumptionError
-        If ``net`` is not stable at ``tau_p = 0`` or no node is pinned.
+        ``"sweep"`` only: if ``net`` is not stable at zero delay.
     ConvergenceError
-        If the engine does not confirm the sweep's first crossing to ``rtol``.
+        If the crossing cannot be located (march: within ``max_evaluations`` engine calls;
+        sweep: no crossing in the band, or not confirmed to ``rtol``), or the final check
+        fails (a root touching the axis without crossing).
+
+    See Also
+    --------
+    solve_crossing : the Newton step of the march, for one crossing.
+    crossing_delays : all crossings of the sweep.
+    pinsym.boundaries.stability_boundary : the margin along a family of networks.
+    pinsym.criteria.tau_p_star : Proposition 1's sufficient bound (a lower bound of the margin).
+    pinsym.criteria.single_pin_delay_bound : Proposition single_pin_thm1's ``tau_p^M`` (one pin).
 
     Notes
     -----
-    The candidate is the first crossing ``tau_0`` of :func:`crossing_delays` (exact up to the
-    sweep resolution and the Brent tolerance, about ``1e-12``).  The engine's root count in
-    ``Re lam > 0`` (:func:`pinsym.spectrum.count_roots_right_of`, argument principle, no
-    search involved) must then be zero at ``tau_p = 0``, ``0.5`` and
-    ``1 - gap`` times ``tau_0``, and nonzero at ``1 + gap`` times ``tau_0``, for the first
-    ``gap`` of ``CERTIFY_GAPS`` at which the count works (``gap <= rtol`` required).
+    *March.*  Stability at a delay is decided by the engine's certified root count,
+    :func:`pinsym.spectrum.count_roots_right_of` (``0`` roots with ``Re > 0`` iff the
+    dominant root has ``Re < 0``; a root on the axis raises and the delay is nudged).
+    Starting at ``start`` the delay is multiplied by ``GROWTH = 2`` while the network is
+    stable, which brackets the margin: ``lo`` stable, ``hi`` not.  Like any sampling of the
+    delay axis, a window of instability narrower than a step could be stepped over.
+    The bracket is bisected (geometric mean) to ``hi / lo <= BRACKET_RATIO``; the engine's
+    dominant root ``lam_h`` at ``hi`` (in the right half-plane) seeds :func:`solve_crossing`
+    through the first-order prediction ``tau_0 = hi - Re lam_h / Re(dlam/dtau)``.  A crossing
+    in ``(lo, hi]`` is accepted after the certified count finds no root right of the axis at
+    ``tau* (1 - delta)`` and at least one at ``tau* (1 + delta)``.  If another root is already
+    unstable below it, ``hi`` moves to ``tau* (1 - delta)`` and the search repeats; if Newton
+    fails or leaves the bracket, the bracket is bisected once more.  At ``lam = 0``,
+    ``Delta = L + c D`` does not depend on the delays and is nonsingular under (H), so every
+    crossing has ``omega > 0``.
 
-    Why not a march of ``is_stable`` plus bisection: (1) a march cannot exclude a narrow
-    instability window between two samples; (2) :func:`pinsym.spectrum.is_stable` certifies
-    at an ``alpha < 0`` left of the dominant root, with a box growing like
-    ``e^{-alpha tau_p}`` (about 10 s at ``tau_p = 5`` for a 6-node star), and
-    ``dominant_root(..., verify=False)`` missed the crossing pair near ``49.7 j`` of a
-    6-node star with ``c = 50``, ``tau_r = 1``; the count at ``alpha = 0`` costs ~0.03 s.
-
-    Examples
-    --------
-    >>> r = exact_delay_margin(PinnedNetwork([[0.0]], pinned=[0], c=1.0))
-    >>> round(r.value, 7), round(r.omega, 6)        # y' = -y(t - tau): pi / 2, omega = 1
-    (1.5707963, 1.0)
-    """
-    if parameter != "tau_p":
-        raise ParameterError(f"parameter: only 'tau_p' is supported, got {parameter!r}")
-    if not 0 < rtol < 1e-2:
-        raise ParameterError(f"rtol: expected a number in (0, 1e-2), got {rtol!r}")
-    calls = [0]
-
-    def stable(t):
-        calls[0] += 1
-        return count_roots_right_of(net.replace(tau_p=float(t)), 0.0) == 0
-
-    if not stable(0.0):
-        raise AssumptionError("exact_delay_margin: the network is not stable at tau_p = 0 "
-                              "(hypothesis (H) fails?)")
-    cands = crossing_delays(net)
-    if not cands:
-        raise ConvergenceError("exact_delay_margin: the frequency sweep found no crossing", {})
-    t0, w0 = cands[0].tau_p, cands[0].omega
-    for f in (0.5,):
-        if not stable(f * t0):
-            raise ConvergenceError("exact_delay_margin: the engine finds the network unstable "
-                                   "below the first crossing of the sweep",
-                                   {"tau_p": f * t0, "sweep_first_crossing": t0})
-    for gap in CERTIFY_GAPS:
-        lo, hi = t0 * (1 - gap), t0 * (1 + gap)
-        try:
-            ok = stable(lo) and not stable(hi)
-        except ConvergenceError:        # a root within rounding of the imaginary axis
-            continue
-        if ok:
-            break
-    else:
-        raise ConvergenceError("exact_delay_margin: the engine does not confirm the sweep's "
-                               "first crossing", {"tau_p": t0, "omega": w0})
-    if gap > rtol:
-        raise ConvergenceError(f"exact_delay_margin: the certified bracket has relative width "
-                               f"{gap:.1e} > rtol = {rtol:.1e}", {"bracket": (lo, hi)})
-    return DelayMargin(value=float(t0), omega=float(w0), bracket=(float(lo), float(hi)),
-                       evaluations=calls[0], method="sweep+count", status="crossing",
-                       parameter="tau_p")
-
-
-def degree_l_network(kind, l, c=1.0, tau_r=0.0, tau_p=0.0):
-    """A network whose single pinned node (index 0) has degree ``l``.
-
-    Parameters
-    ----------
-    kind : {"star", "complete"}
-        ``"star"``: the hub of a star with ``l`` leaves (``n = l + 1``); ``"complete"``: a
-        node of the complete graph ``K_{l+1}`` (``l``-regular).  For ``l = 1`` both are the
-        2-node path.
-    l : int
-        Degree ``>= 1`` of the pinned node.
+    *Sweep.*  The candidate is the first crossing ``tau_0`` of :func:`crossing_delays` (exact
+    up to the sweep resolution and the Brent tolerance, about ``1e-12``).  The root count in
+    ``Re lam > 0`` must then be zero at delay 0, ``0.5 tau_0`` and ``(1 - gap) tau_0``, and
+    nonzero at ``(1 + gap) tau_0``, for the first ``gap`` of ``CERTIFY_GAPS`` at which the
+    count works (``gap <= rtol`` required); ``bracket`` is ``tau_0 (1 -+ gap)``.  The sweep
+    cannot step over a window of instability, and is the cross-check of the march.
 
     Examples
     --------
-    >>> net = degree_l_network("complete", 3)
-    >>> net.n, net.pinned, net.degrees.tolist()
-    (4, (0,), [3.0, 3.0, 3.0, 3.0])
+    >>> import math
+    >>> from pinsym import PinnedNetwork
+    >>> m = delay_margin(PinnedNetwork([[0.0]], pinned=[0], c=4.0))
+    >>> abs(m.value - math.pi / 8) < 1e-14, m.bracket[0] < m.value < m.bracket[1]
+    (True, True)
+
+    With ``tau_p = 0``, Proposition 1's proof shows stability for every ``tau_r``:
+
+    >>> import networkx as nx
+    >>> net = PinnedNetwork.from_graph(nx.path_graph(3), pinned=[0], c=1.0)
+    >>> m = delay_margin(net, "tau_r", upper=50.0)
+    >>> m.value, m.status, m.bracket
+    (inf, 'stable_up_to_upper', (50.0, inf))
     """
-    from .graphs import builtin_graph
-
-    if kind not in ("star", "complete"):
-        raise ParameterError(f"kind: expected 'star' or 'complete', got {kind!r}")
-    if isinstance(l, bool) or not isinstance(l, (int, np.integer)) or l < 1:
-        raise ParameterError(f"l: expected an integer >= 1, got {l!r}")
-    spec = f"star:{int(l)}" if kind == "star" else f"complete:{int(l) + 1}"
-    return PinnedNetwork.from_graph(builtin_graph(spec), pinned=[0], c=c, tau_r=tau_r, tau_p=tau_p)
-
-
-@dataclass(frozen=True)
-class MarginRow:
-    """One row of :func:`gershgorin_margin_table`: ``ratio = exact / H``."""
-
-    kind: str
-    l: int
-    c: float
-    tau_r: float
-    H: float
-    exact: float
-    omega: float
-    ratio: float
+    check_net(net)
+    check_parameter(parameter)
+    method = _v.choice("method", method, METHODS)
+    if method == "auto":
+        method = AUTO_METHOD
+    allowed = _march.OPTIONS if method == "march" else _sweep.OPTIONS
+    for name in options:
+        if name not in allowed:
+            raise ParameterError(f"{name}: not an option of method={method!r} (its options: "
+                                 f"{', '.join(allowed)})")
+    if method == "march":
+        return _march.march_margin(net, parameter, **options)
+    return _sweep.sweep_margin(net, parameter, **options)
 
 
-def gershgorin_margin_table(cases):
-    """``H(c, l)`` (Proposition 1) against the exact margin, for many networks.
-
-    Parameters
-    ----------
-    cases : iterable of (kind, l, c, tau_r)
-        ``kind`` as in :func:`degree_l_network`.
-
-    Returns
-    -------
-    list of MarginRow
-
-    Examples
-    --------
-    >>> [(r.kind, r.l, round(r.ratio, 4)) for r in gershgorin_margin_table([("star", 1, 1.0, 0.0)])]
-    [('star', 1, 2.9327)]
-    """
-    rows = []
-    for kind, l, c, tau_r in cases:
-        net = degree_l_network(kind, l, c=c, tau_r=tau_r)
-        H = gershgorin_delay_bound(float(c), float(l))
-        m = exact_delay_margin(net)
-        rows.append(MarginRow(kind=kind, l=int(l), c=float(c), tau_r=float(tau_r), H=H,
-                              exact=m.value, omega=m.omega, ratio=m.value / H))
-    return rows
-
-
-@dataclass(frozen=True)
-class LambertComparison:
-    """Result of :func:`lambert_engine_comparison`.
-
-    Attributes
-    ----------
-    lambert : numpy.ndarray
-        ``lambert_w_roots(net, branches)``, shape ``(len(branches), n)``.
-    branches : tuple of int
-    engine : tuple of complex
-        ``rightmost_roots(net, k)`` values.
-    branch_of : tuple of int
-        For each engine root, the branch of its nearest Lambert root.
-    distance : tuple of float
-        ``|engine - nearest Lambert| / max(1, |engine|)``.
-    rightmost_lambert : complex
-        The finite Lambert root of largest real part (of a conjugate pair, ``Im >= 0``).
-    lambert_stable, engine_stable : bool
-        ``Re rightmost_lambert < 0`` and :func:`pinsym.spectrum.is_stable`.
-    """
-
-    lambert: np.ndarray
-    branches: tuple
-    engine: tuple
-    branch_of: tuple
-    distance: tuple
-    rightmost_lambert: complex
-    lambert_stable: bool
-    engine_stable: bool
-
-    @property
-    def max_distance(self):
-        return max(self.distance)
-
-
-def lambert_engine_comparison(net, k=12, branches=range(-3, 4)):
-    """Match the engine's ``k`` rightmost roots to the Lambert-W roots (Prop. single_pin_thm2).
+def solve_crossing(net, omega, tau, parameter="tau_p", *, v=None, w=None, maxit=NEWTON_MAXIT):
+    """Newton's method on ``(omega, tau)`` for ``Delta(j omega; tau) v = 0``.
 
     Parameters
     ----------
     net : PinnedNetwork
-        ``tau_r = tau_p``, all ``L_ii`` equal (see :func:`pinsym.criteria.lambert_w_roots`).
-    k : int
-        Engine roots wanted (:func:`pinsym.spectrum.rightmost_roots`).
-    branches : iterable of int
+        The network; its value of ``parameter`` is ignored (replaced by ``tau``).
+    omega, tau : float
+        Starting values (``tau > 0``).
+    parameter : {"tau_p", "tau_r"}
+        Which delay varies.
+    v, w : array_like, optional
+        Starting right and left vectors (default: fixed pseudo-random vectors).
+    maxit : int
+        Iteration limit.
 
     Returns
     -------
-    LambertComparison
+    Crossing
+
+    Raises
+    ------
+    ParameterError
+        For a bad ``net``, ``parameter``, ``omega``, ``tau``, ``v``, ``w`` or ``maxit``.
+    ConvergenceError
+        If Newton does not converge, or leaves ``tau > 0``.
+
+    See Also
+    --------
+    delay_margin : the first crossing, certified (it seeds this Newton from the engine).
+    pinsym.boundaries.stability_boundary : continues crossings with this Newton.
 
     Notes
     -----
-    The Lambert verdict "stable iff every Lambert root has ``Re < 0``" needs only the
-    principal branch: for real or complex ``mu`` the root of largest real part of
-    ``tau (lam + l) e^{tau (lam + l)} = mu tau e^{l tau}`` is ``W_0`` (branch 0 of the
-    Lambert function has the largest real part), so ``branches`` must contain 0.
+    With ``lam = j omega``, ``M = Delta(lam; tau)``, ``M_lam = dDelta/dlam`` and
+    ``M_tau = dDelta/dtau`` (the kit's ``d_lam`` and ``d_delay``), one step updates the
+    null-vector estimates by a step of inverse iteration, ``v <- M^{-1} M_lam v``,
+    ``w <- M^{-H} M_lam^H w`` (normalised), and then solves the two real equations of the
+    linearised two-sided Rayleigh functional,
+    ``w^H M v + d_omega w^H (j M_lam) v + d_tau w^H M_tau v = 0`` (real and imaginary
+    parts), for the real steps ``d_omega, d_tau``.  This is nonlinear inverse iteration
+    with the eigenvalue parameter confined to the imaginary axis and the delay freed; it
+    converges quadratically to a simple crossing.  It stops when the relative step is
+    below ``4 eps`` or stagnates at the rounding floor.  Only ``n x n`` LU factorisations of
+    ``Delta`` are used (sparse when the kit stores ``Delta`` as sparse).  The speed of the
+    root is ``dlam/dtau = -(w^H M_tau v) / (w^H M_lam v)``.
 
     Examples
     --------
-    >>> net = PinnedNetwork([[1., -1.], [-1., 1.]], pinned=[0], c=1.0, tau_r=0.5, tau_p=0.5)
-    >>> r = lambert_engine_comparison(net, k=4)
-    >>> r.max_distance < 1e-12, r.lambert_stable == r.engine_stable == True
-    (True, True)
+    >>> import math
+    >>> from pinsym import PinnedNetwork
+    >>> net = PinnedNetwork([[0.0]], pinned=[0], c=1.0)        # y' = -y(t - tau)
+    >>> x = solve_crossing(net, omega=0.8, tau=1.3)
+    >>> round(x.omega, 14), round(x.tau - math.pi / 2, 14)
+    (1.0, 0.0)
+    >>> round(x.speed * (1 + math.pi ** 2 / 4), 12)     # Re dlam/dtau = Re 1 / (1 + j pi/2)
+    1.0
     """
-    branches = tuple(int(b) for b in branches)
-    if 0 not in branches:
-        raise ParameterError(f"branches: must contain the principal branch 0, got {branches}")
-    W = lambert_w_roots(net, branches=branches)
-    finite = np.isfinite(W)
-    flat, bidx = W[finite], np.nonzero(finite)[0]
-    eng = tuple(complex(r.value) for r in rightmost_roots(net, k))
-    branch_of, dist = [], []
-    for z in eng:
-        j = int(np.argmin(np.abs(flat - z)))
-        branch_of.append(branches[bidx[j]])
-        dist.append(float(abs(flat[j] - z) / max(1.0, abs(z))))
-    top = flat[np.isclose(flat.real, flat.real.max(), rtol=0, atol=1e-12 * max(1.0, abs(flat.real.max())))]
-    right = complex(top[np.argmax(top.imag)])          # of a conjugate pair, Im >= 0
-    return LambertComparison(lambert=W, branches=branches, engine=eng, branch_of=tuple(branch_of),
-                             distance=tuple(dist), rightmost_lambert=right,
-                             lambert_stable=bool(right.real < 0), engine_stable=is_stable(net))
+    if not isinstance(net, PinnedNetwork):
+        raise ParameterError(f"net: expected a PinnedNetwork, got {type(net).__name__}")
+    check_parameter(parameter)
+    omega = _v.real("omega", omega)
+    tau = _v.real("tau", tau, minimum=0.0, strict=True)
+    maxit = _v.integer("maxit", maxit, minimum=1)
+    return newton(kit_of(net), parameter, omega, tau, v, w, maxit)
 
 
-# ---------------------------------------------------------------------------- private helpers
-def _G(w, K, A, P, tr):
-    """``[M(w)^{-1}]_{PP}``, ``M(w) = j w I + diag(K) - A e^{-j w tr}``."""
-    M = -A * np.exp(-1j * w * tr)
-    M[np.diag_indices_from(M)] += 1j * w + K
-    E = np.zeros((len(K), len(P)))
-    E[P, np.arange(len(P))] = 1.0
-    return np.linalg.solve(M, E)[P, :]
+def crossing_delays(net, parameter="tau_p", n_log=SWEEP_LOG, per_period=SWEEP_PER_PERIOD):
+    """The delays (ascending) at which ``det Delta`` has a root ``j omega``, ``omega > 0``.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        At least one pinned node and ``c > 0``; its value of ``parameter`` is not used.
+    parameter : {"tau_p", "tau_r"}
+        The delay that varies (the other one is ``net``'s).
+    n_log, per_period : int
+        Sweep resolution: ``n_log`` log-spaced frequencies, plus ``per_period`` points per
+        period ``2 pi / tau`` of the other delay's exponential when that delay ``tau > 0``.
+
+    Returns
+    -------
+    list of Crossing
+        For every crossing frequency the smallest delay ``> 0``, with null vectors, speed and
+        backward error; sorted by ``tau``.  The later crossings ``tau + 2 pi k / omega`` are
+        not listed.
+
+    Raises
+    ------
+    AssumptionError
+        If no node is pinned.
+    ParameterError
+        For ``c <= 0``, a bad ``parameter``, ``n_log`` or ``per_period``.
+
+    See Also
+    --------
+    delay_margin : ``method="sweep"`` certifies the first of these crossings.
+
+    Notes
+    -----
+    *tau_p.*  With ``M(w) = j w I + K - A e^{-j w tau_r}`` (nonsingular for ``w != 0``: strict
+    diagonal dominance) and ``P`` the pinned set, ``det(M + c z D) = det M det(I + c z G)``
+    with ``G = [M^{-1}]_{PP}``, so ``j w`` is a root for ``z = e^{-j w tau_p}`` iff
+    ``-1/(c z)`` is an eigenvalue ``g`` of ``G(w)`` with ``|c g| = 1``; then
+    ``tau_p = (-arg(-1/(c g)) mod 2 pi) / w``.  For a single pinned node and ``tau_r = 0``
+    this is eq. (TT) of Proposition single_pin_thm1.
+
+    *tau_r.*  With the diagonal ``N(w) = j w I + K + c D e^{-j w tau_p}``,
+    ``det(N - z A) = det N det(I - z N^{-1} A)``: ``j w`` is a root for
+    ``z = e^{-j w tau_r} = 1/g``, ``g`` an eigenvalue of ``N^{-1} A`` with ``|g| = 1``.
+
+    In both cases a root ``j w`` lies in a Gershgorin disc of ``Delta(j w)``,
+    ``sqrt(w**2 + L_ii**2) - c d_i <= L_ii``, which confines the crossings to
+    ``w**2 <= c**2 + 2 c max L_ii`` (the band of Proposition 1).  The sorted moduli
+    ``|g|_(1) >= |g|_(2) >= ...`` are continuous in ``w``; each change of sign of
+    ``s |g|_(k) - 1`` (``s = c`` or 1) on the sweep is refined with Brent's method.
+
+    Examples
+    --------
+    >>> net = PinnedNetwork([[0.0]], pinned=[0], c=2.0)      # y' = -2 y(t - tau_p)
+    >>> [round(x.tau, 12) for x in crossing_delays(net)]     # pi / (2 c)
+    [0.785398163397]
+    """
+    if not isinstance(net, PinnedNetwork):
+        raise ParameterError(f"net: expected a PinnedNetwork, got {type(net).__name__}")
+    check_parameter(parameter)
+    if net.m == 0:
+        raise AssumptionError("crossing_delays needs at least one pinned node; got pinned = ()")
+    if net.c <= 0:
+        raise ParameterError(f"c: the pinning strength must be > 0, got {net.c!r}")
+    n_log = _v.integer("n_log", n_log, minimum=2)
+    per_period = _v.integer("per_period", per_period, minimum=1)
+    return _sweep.sweep_crossings(net, parameter, n_log, per_period)
+
+
+def exact_delay_margin(net, parameter="tau_p", rtol=SWEEP_RTOL):
+    """Deprecated alias of ``delay_margin(net, parameter, method="sweep", rtol=rtol)``.
+
+    .. deprecated:: 0.2
+       Use :func:`delay_margin` with ``method="sweep"``; this alias will be removed in the
+       next release.  It returns the same :class:`DelayMargin`.
+    """
+    warnings.warn("pinsym.margins.exact_delay_margin is deprecated; use "
+                  "pinsym.margins.delay_margin(net, method='sweep')", DeprecationWarning,
+                  stacklevel=2)
+    return delay_margin(net, parameter, method="sweep", rtol=rtol)
+
+
+#: Paper-companion helpers that lived here until 0.1; now in :mod:`pinsym.paper_tables`.
+_MOVED_TO_PAPER_TABLES = ("degree_l_network", "MarginRow", "gershgorin_margin_table",
+                          "LambertComparison", "lambert_engine_comparison")
+
+
+def __getattr__(name):
+    """The deprecated names ``pinsym.margins.degree_l_network`` etc. (one release)."""
+    if name in _MOVED_TO_PAPER_TABLES:
+        warnings.warn(f"pinsym.margins.{name} is deprecated; use pinsym.paper_tables.{name}",
+                      DeprecationWarning, stacklevel=2)
+        from . import paper_tables
+
+        return getattr(paper_tables, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,153 @@
+"""The march of :func:`pinsym.margins.delay_margin` (``method="march"``): the delay grows from 0
+with certified root counts until the network is unstable, the bracket is narrowed, and the
+crossing is solved by Newton's method on ``(omega, tau)`` seeded from the engine's dominant root.
+
+Private; see :func:`pinsym.margins.delay_margin` for the algorithm and its guarantees.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _validate as _v
+from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, VERIFY_DELTA, DelayMargin, kit_of, newton,
+                        root_speed, verify_counts, zero_delay_bound)
+from .errors import ConvergenceError, ParameterError
+from .spectrum import count_roots_right_of, dominant_root
+
+__all__ = ["GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS", "march_margin"]
+
+#: Ratio by which the march multiplies the delay while the network is stable.
+GROWTH = 2.0
+#: The stable/unstable bracket is narrowed by bisection to this ratio before Newton is seeded.
+BRACKET_RATIO = 1.05
+#: Default ``upper`` is ``UPPER_SCALE / R`` with ``R`` the root bound at zero delay.
+UPPER_SCALE = 1e4
+#: Engine calls allowed to one march.
+MAX_EVALUATIONS = 80
+#: The options of :func:`march_margin`.
+OPTIONS = ("upper", "start", "delta", "max_evaluations")
+
+
+def march_margin(net, parameter, *, upper=None, start=None, delta=VERIFY_DELTA,
+                 max_evaluations=MAX_EVALUATIONS):
+    """The margin by marching (``net`` and ``parameter`` already checked); a :class:`DelayMargin`
+    whose ``crossing`` holds the null vectors, for continuation."""
+    delta = _v.real("delta", delta, minimum=0.0, strict=True)
+    if delta > MAX_VERIFY_DELTA:
+        raise ParameterError(f"delta: expected a relative offset <= {MAX_VERIFY_DELTA}, got {delta!r}")
+    max_evaluations = _v.integer("max_evaluations", max_evaluations, minimum=3)
+    kit = kit_of(net)
+    R = zero_delay_bound(kit, parameter)
+    upper = _v.real("upper", UPPER_SCALE / R if upper is None else upper, minimum=0.0, strict=True)
+    start = _v.real("start", min(upper, 0.25 / R) if start is None else start, minimum=0.0,
+                    strict=True)
+    if start > upper:
+        raise ParameterError(f"start: expected start <= upper = {upper!r}, got {start!r}")
+    return _March(net, kit, parameter, R, upper, delta, max_evaluations).run(start)
+
+
+class _March:
+    """The search for one network: engine calls are counted against ``max_evaluations``."""
+
+    def __init__(self, net, kit, parameter, R, upper, delta, max_evaluations):
+        self.net, self.kit, self.parameter, self.R = net, kit, parameter, R
+        self.upper, self.delta, self.max_ev = upper, delta, max_evaluations
+        self.evaluations = 0
+
+    def at(self, tau):
+        return self.net.replace(**{self.parameter: float(tau)})
+
+    def _spend(self, k=1):
+        self.evaluations += k
+        if self.evaluations > self.max_ev:
+            raise ConvergenceError(f"delay_margin: no crossing located in {self.max_ev} engine calls",
+                                   {"evaluations": self.evaluations, "parameter": self.parameter})
+
+    def unstable(self, tau):
+        """Whether some root has ``Re > 0`` at ``tau`` (certified count); nudges off the axis."""
+        for attempt in range(4):
+            self._spend()
+            try:
+                return count_roots_right_of(self.at(tau), 0.0) > 0
+            except ConvergenceError:
+                tau = tau * (1 + 1e-7 * 10 ** attempt)
+        raise ConvergenceError(f"delay_margin: a root stays on the imaginary axis near "
+                               f"{self.parameter} = {tau!r}", {"tau": tau})
+
+    def engine_result(self, value, bracket, status):
+        return DelayMargin(value=float(value), omega=math.nan, bracket=tuple(map(float, bracket)),
+                           evaluations=self.evaluations, method="engine", status=status,
+                           parameter=self.parameter, upper=self.upper)
+
+    def run(self, start):
+        self._spend()
+        r0 = dominant_root(self.at(0.0))
+        if r0.value.real >= -1e-12 * max(1.0, abs(r0.value)):
+            return self.engine_result(0.0, (0.0, 0.0), "unstable_at_zero")
+        bracket = self.march(start)
+        if bracket is None:
+            return self.engine_result(math.inf, (self.upper, math.inf), "stable_up_to_upper")
+        return self.locate(*bracket)
+
+    def march(self, tau):
+        """``(lo, hi)``, stable at ``lo`` and not at ``hi``; ``None`` if stable up to ``upper``."""
+        lo = 0.0
+        while not self.unstable(tau):
+            lo = tau
+            if tau >= self.upper:
+                return None
+            tau = min(self.upper, tau * GROWTH)
+        return lo, tau
+
+    def locate(self, lo, hi):
+        """The first crossing in ``(lo, hi]``: bisection, Newton, checks on either side."""
+        force_bisect = False
+        while True:
+            if force_bisect or (lo == 0.0 and hi > 0) or hi / lo > BRACKET_RATIO:
+                force_bisect = False
+                mid = math.sqrt(lo * hi) if lo > 0 else 0.5 * hi
+                if self.unstable(mid):
+                    hi = mid
+                else:
+                    lo = mid
+                if lo == 0.0 or hi / lo > BRACKET_RATIO:
+                    continue
+            x = self.newton_from(hi)
+            if x is None or not (lo < x.tau <= hi * (1 + 1e-12)):
+                force_bisect = True
+                continue
+            kb, ka, dl, ev = verify_counts(self.net, self.parameter, x.tau, x.speed, self.delta, self.R)
+            self._spend(ev)
+            if kb == 0 and ka > 0:
+                return DelayMargin.from_crossing(x, dl, self.evaluations, "march+newton", self.upper)
+            if kb > 0:                  # another root is unstable already below this crossing
+                hi = x.tau * (1 - dl)
+                if hi <= lo:
+                    raise ConvergenceError("delay_margin: inconsistent root counts",
+                                           {"lo": lo, "hi": hi})
+                continue
+            raise ConvergenceError(f"delay_margin: the root j{x.omega:.6g} at {self.parameter} = "
+                                   f"{x.tau:.10g} touches the axis without crossing",
+                                   {"omega": x.omega, "tau": x.tau, "speed": x.speed})
+
+    def newton_from(self, hi):
+        """:func:`newton` seeded by the first-order prediction from the dominant root at ``hi``."""
+        self._spend()
+        r = dominant_root(self.at(hi))
+        lam = complex(r.value.real, abs(r.value.imag))
+        k = self.kit.with_delay(self.parameter, hi)
+        v, w = k.null_vectors(lam)
+        s = root_speed(k, self.parameter, lam, v, w)
+        tau0, om0 = hi, lam.imag
+        if np.isfinite(s) and s.real > 0:
+            tau0 = hi - lam.real / s.real
+            om0 = lam.imag + s.imag * (tau0 - hi)
+            if not (0 < tau0 <= hi):
+                tau0, om0 = hi, lam.imag
+        try:
+            return newton(self.kit, self.parameter, om0, tau0, v, w, NEWTON_MAXIT)
+        except ConvergenceError:
+            return None
