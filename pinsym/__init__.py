@@ -20,8 +20,10 @@ from .criteria import (SinglePinBound, gershgorin_delay_bound, lambert_w_roots, 
                        single_pin_delay_bound, single_pin_delay_curve, single_pin_modal_weights,
                        small_c_coefficients, small_c_estimate, small_c_slope, tau_p_star)
 from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponent, simulate
+from .margins import Crossing, DelayMargin, delay_margin
+from .boundaries import StabilityBoundary, stability_boundary
 from .graphs import connected_gnp, pin_every, pin_random
-from . import charts, graphs, margins, paper, plotting, sweeps
+from . import boundaries, charts, graphs, margins, paper, plotting, sweeps
 
 __version__ = "0.1.0"
 
@@ -36,6 +38,7 @@ __all__ = [
     "single_pin_delay_curve", "single_pin_modal_weights", "lambert_w_roots", "small_c_slope",
     "small_c_coefficients", "small_c_estimate", "large_c_limit",
     "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",
+    "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary",
     "connected_gnp", "pin_every", "pin_random",
     "PinsymError", "ParameterError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
     "AssumptionError", "ConvergenceError",
