@@ -91,3 +91,176 @@ def show_saved(stem, directory=None):
     if not path.exists():
         raise ParameterError(f"stem: no saved figure {path}")
     return Image(filename=str(path))
+
+
+# =============================================================================== plotters
+# Plotters take results duck-typed (no engine module is imported here): a boundary is anything
+# with ``x`` (or ``cs``), ``values`` and ``parameter``; a root anything with ``value`` (and
+# ``multiplicity``) or a complex number.  Like matplotlib, numpy is imported where it is used,
+# so that this module's imports stay those of ``save``.
+__all__ += ["stability_chart", "root_plot"]
+
+#: Axis labels of the delays.
+DELAY_LABELS = {"tau_p": r"pinning delay $\tau_p$", "tau_r": r"transmission delay $\tau_r$"}
+#: Styles of the bound curves of :func:`stability_chart`, in turn.
+BOUND_STYLES = ({"ls": "--", "color": COLORS["estimate"], "lw": 1.5},
+                {"ls": ":", "color": COLORS["bound"], "lw": 1.8},
+                {"ls": "-.", "color": COLORS["limit"], "lw": 1.5},
+                {"ls": (0, (5, 1, 1, 1)), "color": COLORS["simulation"], "lw": 1.5})
+
+
+def stability_chart(boundary, bounds=None, ax=None, *, ylim=None, xscale="log", yscale="log",
+                    xlabel="pinning strength $c$", ylabel=None, boundary_label=None,
+                    region_labels=("stable (exact)", "unstable (exact)"), boundary_kw=None,
+                    legend=True):
+    """Draw the stable and unstable regions of a stability boundary, the boundary and bounds.
+
+    Parameters
+    ----------
+    boundary : StabilityBoundary
+        Or anything with ``x`` (or ``cs``), ``values`` (the margins ``tau*(x)``) and
+        ``parameter``; in any order of ``x`` (drawn sorted).  ``values`` of ``inf`` (stable up
+        to the largest delay examined) and ``0`` (unstable at zero delay) are drawn as the
+        edges of the plot.
+    bounds : dict, optional
+        ``label -> (x, y)`` or ``label -> (x, y, style)`` curves drawn over the regions, e.g.
+        Proposition 1's ``tau_p*`` or Proposition single_pin_thm1's ``tau_p^M``; ``style``
+        (a dict of ``Axes.plot`` keywords) defaults to :data:`BOUND_STYLES` in turn.
+    ax : matplotlib.axes.Axes, optional
+        Default: a new figure's axes.
+    ylim : (float, float), optional
+        Default ``(0.5 min tau*, 2 max tau*)`` over the finite, positive margins.
+    xscale, yscale : str
+        Axis scales (default ``"log"``).
+    xlabel, ylabel : str, optional
+        ``ylabel`` defaults to the delay's name (:data:`DELAY_LABELS`).
+    boundary_label : str, optional
+        Default ``"exact boundary $\\tau_p^*(c)$ (engine)"`` (``tau_r`` likewise).
+    region_labels : (str, str)
+        Legend labels of the stable region (below the boundary: every delay below the margin
+        is stable) and the unstable one (above it; stability may return at larger delays,
+        which a margin does not show).
+    boundary_kw : dict, optional
+        ``Axes.plot`` keywords of the boundary (default black circles, ``ms=3.5``).
+    legend : bool
+        Draw a legend.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> x = np.geomspace(0.5, 8, 9)
+    >>> b = SimpleNamespace(x=x, values=np.pi / (2 * x), parameter="tau_p")
+    >>> ax = stability_chart(b, {r"$\\tau_p^*$": (x, 0.8 / x)})
+    >>> len(ax.collections), [t.get_text() for t in ax.get_legend().get_texts()][:2]
+    (2, ['stable (exact)', 'unstable (exact)'])
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    x, tau, parameter = _boundary_arrays(boundary)
+    if ax is None:
+        _, ax = plt.subplots()
+    finite = np.isfinite(tau) & (tau > 0)
+    if ylim is None:
+        ylim = (0.5 * tau[finite].min(), 2.0 * tau[finite].max()) if finite.any() else (0.1, 10.0)
+    lo, hi = ylim
+    edge = np.clip(np.where(np.isnan(tau), lo, tau), lo, hi)
+    ax.fill_between(x, lo, edge, color=COLORS["stable"], lw=0, label=region_labels[0])
+    ax.fill_between(x, edge, hi, color=COLORS["unstable"], lw=0, label=region_labels[1])
+    name = {"tau_p": r"\tau_p", "tau_r": r"\tau_r"}.get(parameter, r"\tau")
+    kw = {"ls": "none", "marker": "o", "color": COLORS["exact"], "ms": 3.5,
+          "label": boundary_label or rf"exact boundary ${name}^*(c)$ (engine)"}
+    kw.update(boundary_kw or {})
+    ax.plot(x[finite], tau[finite], **kw)
+    for j, (label, curve) in enumerate((bounds or {}).items()):
+        bx, by = np.asarray(curve[0], dtype=float), np.asarray(curve[1], dtype=float)
+        style = dict(curve[2]) if len(curve) > 2 else dict(BOUND_STYLES[j % len(BOUND_STYLES)])
+        o = np.argsort(bx, kind="stable")
+        ax.plot(bx[o], by[o], label=label, **style)
+    ax.set_xscale(xscale)
+    ax.set_yscale(yscale)
+    ax.set_xlim(x.min(), x.max())
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel or DELAY_LABELS.get(parameter, parameter))
+    if legend:
+        ax.legend()
+    return ax
+
+
+def root_plot(roots, ax=None, *, label=None, annotate=True, axis_kw=None, **kw):
+    """Draw characteristic roots in the complex plane, with the imaginary axis marked.
+
+    Parameters
+    ----------
+    roots : iterable
+        :class:`pinsym.spectrum.Root` (anything with ``value`` and ``multiplicity``) or
+        complex numbers.
+    ax : matplotlib.axes.Axes, optional
+        Default: a new figure's axes.
+    label : str, optional
+        Legend label of the roots.
+    annotate : bool
+        Write the multiplicity next to every root of multiplicity > 1 (``"x2"``).
+    axis_kw : dict, optional
+        ``Axes.axvline`` keywords of the imaginary axis (default grey, dashed).
+    **kw
+        ``Axes.scatter`` keywords (default: crosses, black left of the axis and red on or
+        right of it; marker area growing with the multiplicity).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from types import SimpleNamespace
+    >>> roots = [SimpleNamespace(value=-1 + 2j, multiplicity=2), -0.5, 0.1 - 1j]
+    >>> ax = root_plot(roots)
+    >>> len(ax.collections[0].get_offsets()), [t.get_text() for t in ax.texts]
+    (3, ['x2'])
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    z = np.array([complex(getattr(r, "value", r)) for r in roots], dtype=complex)
+    mult = np.array([int(getattr(r, "multiplicity", 1)) for r in roots], dtype=int)
+    if ax is None:
+        _, ax = plt.subplots()
+    ax.axvline(0.0, **({"color": "0.4", "ls": "--", "lw": 1.0, "zorder": 1} | (axis_kw or {})))
+    style = {"marker": "x", "s": 30.0 * mult, "zorder": 3,
+             "c": [COLORS["simulation"] if v.real >= 0 else COLORS["exact"] for v in z]}
+    style.update(kw)
+    ax.scatter(z.real, z.imag, label=label, **style)
+    if annotate:
+        for v, m in zip(z, mult):
+            if m > 1:
+                ax.annotate(f"x{m}", (v.real, v.imag), textcoords="offset points", xytext=(5, 4),
+                            fontsize=8)
+    ax.set_xlabel(r"$\mathrm{Re}\,\lambda$")
+    ax.set_ylabel(r"$\mathrm{Im}\,\lambda$")
+    return ax
+
+
+def _boundary_arrays(boundary):
+    """``(x, values, parameter)`` of a boundary, sorted by ``x``."""
+    import numpy as np
+
+    x = getattr(boundary, "x", None)
+    x = boundary.cs if x is None else x
+    x = np.asarray(x, dtype=float)
+    tau = np.asarray(boundary.values, dtype=float)
+    if x.ndim != 1 or x.shape != tau.shape or x.size == 0:
+        raise ParameterError(f"boundary: expected 1-D x and values of one length, got shapes "
+                             f"{x.shape} and {tau.shape}")
+    o = np.argsort(x, kind="stable")
+    return x[o], tau[o], str(getattr(boundary, "parameter", "tau_p"))
