@@ -18,6 +18,9 @@ they are kept to compare orders of magnitude, never as exact references.
 :class:`SmallCPanel`,
 :class:`LargeCPanel`
 :func:`loglog_slope`                 least-squares order ``p`` of ``err ~ C x**p``
+:func:`gershgorin_margin_table`,     the tables of notebooks 01 and 03: ``H(c, l)`` against
+:func:`degree_l_network`,            exact margins, Lambert-W roots against the engine
+:func:`lambert_engine_comparison`    (:mod:`pinsym.paper.tables`)
 ===================================  =======================================================
 
 This layer sits on top of the library: it imports pinsym's engine, the library never imports
@@ -108,3 +111,5 @@ REPRODUCED = {
 from .instance import edge_probability, network  # noqa: E402
 from .panels import (SMALL_C_PARAMETERS, LargeCPanel, SmallCPanel, large_c_panel,  # noqa: E402
                      loglog_slope, small_c_panel)
+from .tables import (LambertComparison, MarginRow, degree_l_network, gershgorin_margin_table,  # noqa: E402
+                     lambert_engine_comparison)
