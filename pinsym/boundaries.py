@@ -97,7 +97,7 @@ class StabilityBoundary:
 
 
 def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=False, *,
-                       upper=None, delta=VERIFY_DELTA):
+                       start=None, upper=None, delta=VERIFY_DELTA):
     """The exact stability boundary ``tau*(x)``: the delay margin of ``make_net(x)`` for every ``x``.
 
     Parameters
@@ -108,9 +108,7 @@ def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=
     cs : array_like, 1-D
         The abscissae ``x``, finite, in any order (repeats allowed).  The points are continued
         in sorted order of ``x``, ascending if ``cs[0] <= cs[-1]`` and descending otherwise:
-        a sorted ``cs`` is continued as given, so a caller who knows where the margin is cheap
-        to find (where it is small) can start there by listing that end first.  The result is
-        in the order given.
+        a sorted ``cs`` is continued as given.  The result is in the order given.
     parameter : {"tau_p", "tau_r"}
     executor : concurrent.futures.Executor, "serial" or "processes", optional
         Runs the engine checks of the points (``map`` over plain data: the Laplacian, pinned
@@ -122,6 +120,10 @@ def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=
         the executor.
     progress : bool
         Print one line per round to ``sys.stderr``.
+    start : {"low", "high"}, optional
+        Continue from the smallest or the largest ``x`` (whatever the order of ``cs``): start
+        where the margin is cheap to find, i.e. small (for ``tau_p`` along ``c``: ``"high"``).
+        Default: as described under ``cs``.
     upper, delta
         As in :func:`pinsym.margins.delay_margin` (``method="march"``), for the points that are
         computed by marching.
@@ -166,13 +168,19 @@ def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=
     >>> b = stability_boundary(lambda c: PinnedNetwork([[0.0]], pinned=[0], c=c), [1.0, 2.0, 4.0])
     >>> np.allclose(b.values, np.pi / (2 * b.cs), rtol=1e-13), b.restarts
     (True, 0)
+    >>> b2 = stability_boundary(lambda c: PinnedNetwork([[0.0]], pinned=[0], c=c), [1.0, 2.0, 4.0], start="high")
+    >>> b2.order.tolist(), np.allclose(b2.values, b.values, rtol=1e-13)
+    ([2, 1, 0], True)
     """
     xs, nets = _networks(make_net, cs)
     check_parameter(parameter)
     delta = _v.real("delta", delta, minimum=0.0, strict=True)
     if upper is not None:
         upper = _v.real("upper", upper, minimum=0.0, strict=True)
-    order = np.argsort(xs if xs[0] <= xs[-1] else -xs, kind="stable")
+    if start is None:
+        start = "low" if xs[0] <= xs[-1] else "high"
+    _v.choice("start", start, ("low", "high"))
+    order = np.argsort(xs if start == "low" else -xs, kind="stable")
     run = _Continuation([nets[i] for i in order], xs[order], parameter, executor, progress,
                         upper, delta)
     pts = [None] * len(nets)
