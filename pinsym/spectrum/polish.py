@@ -187,6 +187,7 @@ def _refine_mp(prob, lam0, dps, maxit):
         v = mp.matrix([mp.mpc(x) for x in v0[0]])
         w = mp.matrix([mp.mpc(x) for x in v0[1]])
         tol = mp.mpf(10) ** (-int(dps) - 3) * max(1, abs(lam))
+        step = mp.mpc(mp.nan)        # no step taken yet (maxit = 0, or W^H Delta' V = 0 at once)
         for it in range(maxit):
             er, ep = mp.exp(-lam * tr), mp.exp(-lam * tp)
             M = mp.matrix(n, n)
