@@ -37,7 +37,8 @@ import math
 __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "FIG_LARGE_C",
            "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED", "network", "edge_probability",
            "SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
-           "loglog_slope"]
+           "loglog_slope", "degree_l_network", "MarginRow", "gershgorin_margin_table", "LambertComparison",
+           "lambert_engine_comparison"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
 #: The paper does not give its instance; pinsym's is :func:`network`, the first connected draw

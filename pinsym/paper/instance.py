@@ -23,11 +23,9 @@ Examples
 
 from __future__ import annotations
 
-import math
-import numbers
 
-import numpy as np
 
+from .. import _validate as _v
 from ..errors import ParameterError
 from ..graphs import connected_gnp, pin_random
 from ..model import PinnedNetwork
@@ -144,19 +142,9 @@ def edge_probability(n, p=None, mean_degree=None):
     return prob
 
 
-# ---------------------------------------------------------------------------- private helpers
 def _real(name, value):
-    """``float(value)`` for a finite real ``value >= 0``; else ParameterError naming ``name``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name}: expected a real number, got {value!r} ({type(value).__name__})")
-    x = float(value)
-    if not math.isfinite(x) or x < 0:
-        raise ParameterError(f"{name}: expected a finite real number >= 0, got {value!r}")
-    return x
+    return _v.real(name, value, minimum=0)
 
 
 def _int(name, value, minimum):
-    """``int(value)`` for an integer ``value >= minimum``; else ParameterError naming ``name``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise ParameterError(f"{name}: expected an integer >= {minimum}, got {value!r}")
-    return int(value)
+    return _v.integer(name, value, minimum=minimum)
