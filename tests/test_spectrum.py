@@ -222,7 +222,8 @@ def test_count_with_five_fold_roots():
             assert _count(CharacteristicMatrix.from_network(net), alpha, normaliser=nm).count == ref
 
 
-@settings(max_examples=30, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=30, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(n=st.integers(2, 9), p=st.floats(0.2, 0.9), seed=st.integers(0, 10_000), regular=st.booleans(),
        c=st.floats(0.1, 4.0), tau_r=st.floats(0.0, 1.5), tau_p=st.floats(0.0, 2.0), alpha=st.floats(-2.0, 0.3))
 def test_low_rank_count_agrees_with_the_delay_free_normaliser(n, p, seed, regular, c, tau_r, tau_p, alpha):
@@ -305,7 +306,8 @@ small_graphs = st.builds(
     st.integers(3, 9), st.floats(0.3, 0.9), st.integers(0, 10_000), st.booleans())
 
 
-@settings(max_examples=25, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(G=small_graphs, c=st.floats(0.2, 3.0), tau_r=st.floats(0.0, 1.0), tau_p=st.floats(0.0, 1.0))
 def test_properties_on_random_small_graphs(G, c, tau_r, tau_p):
     # pin one node of every source component so that (H) holds and 0 is not a root
