@@ -364,7 +364,6 @@ def _validate_laplacian(L):
     data = M.data if sp.issparse(M) else M
     if not np.all(np.isfinite(data)):
         raise LaplacianError("L: entries must be finite, found nan or inf")
-    n = M.shape[0]
     diag = np.asarray(M.diagonal(), dtype=float)
     if sp.issparse(M):
         C = M.tocoo()
