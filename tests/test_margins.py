@@ -356,7 +356,7 @@ def _directed():
 
 CROSS_CHECKS = {  # name: (network, parameter, closed form or None)
     "single-node": (lambda: PinnedNetwork([[0.0]], pinned=[0], c=2.0), "tau_p", np.pi / 4),
-    "star4": (lambda: degree_l_network("star", 4, c=1.0, tau_r=0.3), "tau_p", None),
+    "star4": (lambda: degree_l_network("star", 4, c=4.0, tau_r=0.3), "tau_p", None),   # c = 1: margin 12.5, minutes of root counts
     "K5-tau_r1": (lambda: degree_l_network("complete", 4, c=10.0, tau_r=1.0), "tau_p", None),
     "path6-two-pinned": (lambda: PinnedNetwork.from_graph(nx.path_graph(6), pinned=[0, 3], c=2.0,
                                                           tau_r=0.3), "tau_p", None),
