@@ -21,7 +21,7 @@ from .model import PinnedNetwork
 from .spectrum import count_roots_right_of
 
 __all__ = ["PARAMETERS", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT", "Crossing",
-           "DelayMargin", "newton", "null_vectors_at", "root_speed", "verify_counts",
+           "DelayMargin", "newton", "root_speed", "verify_counts",
            "zero_delay_bound", "check_net", "check_parameter", "kit_of"]
 
 #: The delays a margin can be taken in.
@@ -255,27 +255,6 @@ def root_speed(k, parameter, lam, v, w):
     if den == 0:
         return complex(np.nan, np.nan)
     return complex(-np.vdot(w, k.d_delay(lam, parameter, v)) / den)
-
-
-def null_vectors_at(k, lam, iters=2):
-    """Unit right and left null vectors of ``Delta(lam)`` at an approximate root ``lam``.
-
-    The kit's :meth:`~pinsym._delta.CharacteristicMatrix.null_vectors` iterates at a point
-    ``1e-9`` (relative) off ``lam``, so its vectors are accurate to about ``1e-9``; ``iters``
-    steps of inverse iteration at ``lam`` itself refine them to rounding level (unless
-    ``Delta(lam)`` is exactly singular: then ``lam`` is a root and they are kept).
-    """
-    v, w = k.null_vectors(lam)
-    F = LU(k.matrix(lam))
-    if F.singular:
-        return v, w
-    for _ in range(iters):
-        with np.errstate(over="ignore", invalid="ignore"):
-            x, y = F.solve(v), F.solve_H(w)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-            break
-        v, w = _unit(x), _unit(y)
-    return v, w
 
 
 def _starting_vectors(n, v, w):

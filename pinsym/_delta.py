@@ -265,17 +265,30 @@ class CharacteristicMatrix:
             V, W = np.linalg.qr(V)[0], np.linalg.qr(W)[0]
         return V, W
 
-    def null_vectors(self, lam, iters=3):
+    def null_vectors(self, lam, iters=3, refine=0):
         """Unit right and left null vectors ``(v, w)`` of ``Delta(lam)`` near a simple root
         (:meth:`null_spaces` with ``m = 1``); the exact null vectors of a dense copy if that
-        breaks down."""
+        breaks down.
+
+        :meth:`null_spaces` iterates at a point ``1e-9`` (relative) off ``lam``, so the vectors
+        are accurate to about ``1e-9``; ``refine`` more steps of inverse iteration at ``lam``
+        itself bring them to rounding level (unless ``Delta(lam)`` is exactly singular: then
+        ``lam`` is a root and they are kept)."""
         bases = self.null_spaces(lam, 1, iters)
-        if bases is not None:
-            return bases[0][:, 0], bases[1][:, 0]
-        M = self.matrix(lam)
-        Md = M.toarray() if sp.issparse(M) else M
-        U, _, Vh = np.linalg.svd(Md)
-        return Vh[-1].conj().astype(complex), U[:, -1].astype(complex)
+        if bases is None:
+            M = self.matrix(lam)
+            Md = M.toarray() if sp.issparse(M) else M
+            U, _, Vh = np.linalg.svd(Md)
+            return Vh[-1].conj().astype(complex), U[:, -1].astype(complex)
+        v, w = bases[0][:, 0], bases[1][:, 0]
+        F = self.factor(lam) if refine else None
+        for _ in range(refine if F is not None and not F.singular else 0):
+            with np.errstate(over="ignore", invalid="ignore"):
+                x, y = F.solve(v), F.solve_H(w)
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+                break
+            v, w = x / np.linalg.norm(x), y / np.linalg.norm(y)
+        return v, w
 
     def backward_error(self, lam, v):
         """Normwise backward error of the approximate eigenpair ``(lam, v)``,

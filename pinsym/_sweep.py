@@ -11,7 +11,7 @@ import numpy as np
 import scipy.optimize as so
 
 from . import _validate as _v
-from ._crossing import Crossing, DelayMargin, kit_of, null_vectors_at, root_speed
+from ._crossing import Crossing, DelayMargin, kit_of, root_speed
 from .errors import AssumptionError, ConvergenceError, ParameterError
 from .spectrum import count_roots_right_of
 
@@ -143,7 +143,7 @@ def _crossing_at(kit, parameter, reduced, w, iterations):
     tau = reduced.delay(w)
     k = kit.with_delay(parameter, tau)
     lam = 1j * w
-    v, wl = null_vectors_at(k, lam)
+    v, wl = k.null_vectors(lam, refine=2)
     speed = root_speed(k, parameter, lam, v, wl)
     return Crossing(omega=float(w), tau=tau, speed=float(speed.real),
                     residual=k.backward_error(lam, v), iterations=int(iterations),

@@ -90,13 +90,13 @@ def network(n=ER_NETWORK["n"], p=None, *, mean_degree=None, f=None, pinned=None,
     >>> s, round(float(net.degrees.mean()), 2)
     (44, 3.6)
     """
-    n = _int("n", n, minimum=2)
+    n = _v.integer("n", n, minimum=2)
     prob = edge_probability(n, p, mean_degree)
     if f is not None and pinned is not None:
         raise ParameterError(f"pinned: give either f or pinned, not both (got f={f!r}, pinned={pinned!r})")
-    G, seed = connected_gnp(n, prob, seed=_int("graph_seed", graph_seed, minimum=0))
+    G, seed = connected_gnp(n, prob, seed=_v.integer("graph_seed", graph_seed, minimum=0))
     if pinned is None:
-        pinned = pin_random(n, _real("f", FIG_SMALL_C["f"] if f is None else f), seed=_int("pin_seed", pin_seed, minimum=0))
+        pinned = pin_random(n, _v.real("f", minimum=0, value=FIG_SMALL_C["f"] if f is None else f), seed=_v.integer("pin_seed", pin_seed, minimum=0))
     return PinnedNetwork.from_graph(G, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p,
                                     nodelist=range(n)), seed
 
@@ -127,24 +127,16 @@ def edge_probability(n, p=None, mean_degree=None):
     >>> edge_probability(100), edge_probability(100, mean_degree=3.4) == 3.4 / 99
     (0.03, True)
     """
-    n = _int("n", n, minimum=2)
+    n = _v.integer("n", n, minimum=2)
     if p is not None and mean_degree is not None:
         raise ParameterError(f"mean_degree: give either p or mean_degree, not both "
                              f"(got p={p!r}, mean_degree={mean_degree!r})")
     if mean_degree is not None:
-        d = _real("mean_degree", mean_degree)
+        d = _v.real("mean_degree", minimum=0, value=mean_degree)
         if d > n - 1:
             raise ParameterError(f"mean_degree: expected a value in [0, n - 1] = [0, {n - 1}], got {mean_degree!r}")
         return d / (n - 1)
-    prob = _real("p", ER_NETWORK["p"] if p is None else p)
+    prob = _v.real("p", minimum=0, value=ER_NETWORK["p"] if p is None else p)
     if prob > 1:
         raise ParameterError(f"p: expected a probability in [0, 1], got {p!r}")
     return prob
-
-
-def _real(name, value):
-    return _v.real(name, value, minimum=0)
-
-
-def _int(name, value, minimum):
-    return _v.integer(name, value, minimum=minimum)

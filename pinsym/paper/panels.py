@@ -51,7 +51,8 @@ from ..parallel import memoised_map
 from ..simulate import lyapunov_exponent
 from ..spectrum import dominant_root
 from . import ER_NETWORK, FIG_LARGE_C, FIG_SMALL_C
-from .instance import _int, _real, edge_probability, network
+from .. import _validate as _v
+from .instance import edge_probability, network
 
 __all__ = ["SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
            "loglog_slope"]
@@ -233,12 +234,12 @@ def small_c_panel(parameter, values, *, n=ER_NETWORK["n"], c=FIG_SMALL_C["c"], f
     if parameter not in SMALL_C_PARAMETERS:
         raise ParameterError(f"parameter: expected one of {SMALL_C_PARAMETERS}, got {parameter!r}")
     vals = _values("values", values)
-    n = _int("n", n, minimum=2)
-    fixed = {"c": _real("c", c), "f": _real("f", f), "tau_r": _real("tau_r", tau_r),
+    n = _v.integer("n", n, minimum=2)
+    fixed = {"c": _v.real("c", minimum=0, value=c), "f": _v.real("f", minimum=0, value=f), "tau_r": _v.real("tau_r", minimum=0, value=tau_r),
              "p": edge_probability(n, p, mean_degree)}
-    common = {"kind": "small", "n": n, "tau_p": _real("tau_p", tau_p),
-              "graph_seed": _int("graph_seed", graph_seed, minimum=0),
-              "pin_seed": _int("pin_seed", pin_seed, minimum=0), "lyapunov": bool(lyapunov),
+    common = {"kind": "small", "n": n, "tau_p": _v.real("tau_p", minimum=0, value=tau_p),
+              "graph_seed": _v.integer("graph_seed", graph_seed, minimum=0),
+              "pin_seed": _v.integer("pin_seed", pin_seed, minimum=0), "lyapunov": bool(lyapunov),
               "verify": bool(verify)}
     tasks = []
     for v in vals:
@@ -320,18 +321,18 @@ def large_c_panel(cs, *, tau_p=None, tau_pc=1.0, n=FIG_LARGE_C["n"], f=FIG_LARGE
     if any(v <= 0 for v in c_vals):
         raise ParameterError(f"cs: expected pinning strengths > 0, got {list(cs)!r}")
     if tau_p is None:
-        tau_pc = _real("tau_pc", tau_pc)
+        tau_pc = _v.real("tau_pc", minimum=0, value=tau_pc)
         if tau_pc >= math.pi / 2:
             raise ParameterError(f"tau_pc: expected c tau_p < pi/2 = {math.pi / 2:.6g}, got {tau_pc!r}")
         taus = [tau_pc / v for v in c_vals]
     else:
-        taus = [_real("tau_p", tau_p)] * len(c_vals)
-    le_max = _real("lyapunov_max_c", lyapunov_max_c)
-    n = _int("n", n, minimum=2)
+        taus = [_v.real("tau_p", minimum=0, value=tau_p)] * len(c_vals)
+    le_max = _v.real("lyapunov_max_c", minimum=0, value=lyapunov_max_c)
+    n = _v.integer("n", n, minimum=2)
     common = {"kind": "large", "n": n, "p": edge_probability(n, p, mean_degree),
-              "f": _real("f", f), "tau_r": _real("tau_r", tau_r),
-              "graph_seed": _int("graph_seed", graph_seed, minimum=0),
-              "pin_seed": _int("pin_seed", pin_seed, minimum=0), "verify": bool(verify)}
+              "f": _v.real("f", minimum=0, value=f), "tau_r": _v.real("tau_r", minimum=0, value=tau_r),
+              "graph_seed": _v.integer("graph_seed", graph_seed, minimum=0),
+              "pin_seed": _v.integer("pin_seed", pin_seed, minimum=0), "verify": bool(verify)}
     tasks = [dict(common, c=float(v), tau_p=float(t), lyapunov=bool(v <= le_max)) for v, t in zip(c_vals, taus)]
     rows = _run(tasks, executor)
     net, seed = network(n, common["p"], f=common["f"], c=1.0, tau_r=common["tau_r"], tau_p=0.0,
