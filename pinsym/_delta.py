@@ -52,12 +52,16 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import _run
+from .errors import ConvergenceError
+
 __all__ = ["CharacteristicMatrix", "LU", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY"]
 
 #: dense networks at least this large and at most this dense are factorised as sparse
 SPARSE_MIN_N = 40
 SPARSE_MAX_DENSITY = 0.1
 
+_EPS = np.finfo(float).eps
 _TINY = np.finfo(float).tiny
 
 
@@ -71,6 +75,7 @@ class LU:
     """
 
     def __init__(self, M):
+        _run.tick()  # one evaluation of the engine call's budget
         self.sparse = sp.issparse(M)
         if self.sparse:
             try:
@@ -306,7 +311,76 @@ class CharacteristicMatrix:
         r = np.abs(self.matrix(lam) @ v).max() / max(np.abs(v).max(), _TINY)
         return float(r / max(scale, _TINY))
 
+    def root_error(self, lam, v, w):
+        """First-order forward-error estimate of a computed simple root ``lam`` with right and
+        left null vectors ``v``, ``w``: ``kappa * eta * s``, the backward error ``eta``
+        (:meth:`backward_error`, at least machine epsilon) times the coefficient size
+        ``s = |lam| + ||K|| + |e^{-lam tau_r}| ||A|| + c |e^{-lam tau_p}|`` times the condition
+        number ``kappa = ||v|| ||w|| / |w^H Delta'(lam) v|`` (Tisseur 2000).  Infinite at a
+        multiple root that is not semisimple (``w^H Delta' v = 0``)."""
+        er, ep = self.exps(lam)
+        dmax = float(self.d.max()) if self.n else 0.0
+        s = abs(lam) + float(self.k.max()) + abs(er) * self.normA + self.c * abs(ep) * dmax
+        den = abs(np.vdot(w, self.d_lam(lam, v)))
+        if not den > 0:
+            return np.inf
+        kappa = np.linalg.norm(v) * np.linalg.norm(w) / den
+        return float(kappa * max(self.backward_error(lam, v), _EPS) * s)
+
     # ---------------------------------------------------------------------- a-priori root region
+    @property
+    def tau_max(self):
+        """The larger delay."""
+        return max(self.tau_r, self.tau_p)
+
+    def zero_root_multiplicity(self):
+        """How many times ``lam = 0`` is a root, for every delay: ``Delta(0) = L + cD`` does not
+        depend on the delays and is singular exactly when ``c = 0`` or a source strongly connected
+        component (one that receives no link from outside) has no pinned node, hypothesis (H).
+
+        For a Laplacian (``k`` the row sums of a nonnegative ``A``) this is read off the graph:
+        the number of source components (``c = 0``) or of unpinned ones.  Each contributes one
+        null vector; the root is semisimple when ``W^H Delta'(0) V`` is nonsingular, which is
+        checked (``ConvergenceError`` otherwise).  For other arrays (a reduced system) it is 0
+        unless ``Delta(0)`` is exactly singular, then 1.
+        """
+        if getattr(self, "_zero_mult", None) is not None:
+            return self._zero_mult
+        A = self.A
+        absA = abs(A)
+        rows = np.asarray(A.sum(axis=1)).ravel()
+        laplacian = (float(absA.min()) >= 0 if not sp.issparse(A) else (A.data >= 0).all()) and \
+            np.allclose(rows, self.k, rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(self.k), initial=0))))
+        if not laplacian:
+            self._zero_mult = int(LU(self.matrix(0.0)).singular) if self.n <= 5000 else 0
+            return self._zero_mult
+        from scipy.sparse.csgraph import connected_components
+
+        S = sp.coo_matrix(A)
+        off = (S.row != S.col) & (S.data != 0)
+        # link j -> i when A_ij != 0
+        G = sp.csr_matrix((np.ones(int(off.sum())), (S.col[off], S.row[off])), shape=(self.n, self.n))
+        ncomp, labels = connected_components(G, directed=True, connection="strong")
+        incoming = np.zeros(ncomp, dtype=bool)
+        src, dst = S.col[off], S.row[off]
+        cross = labels[src] != labels[dst]
+        incoming[labels[dst[cross]]] = True
+        pinned = np.zeros(ncomp, dtype=bool)
+        if self.c > 0:
+            pinned[labels[self.d > 0]] = True
+        m = int(np.count_nonzero(~incoming & ~pinned))
+        if m:
+            bases = self.null_spaces(0.0, m)
+            if bases is not None:
+                V, W = bases
+                S0 = W.conj().T @ self.d_lam(0.0, V)
+                sv = np.linalg.svd(S0, compute_uv=False)
+                if sv[-1] <= 1e-8 * max(1.0, sv[0]):
+                    raise ConvergenceError("the zero root is defective (W^H Delta'(0) V is singular): "
+                                           "its algebraic multiplicity is not known", {"geometric": m})
+        self._zero_mult = m
+        return m
+
     def scale(self):
         """``1 + max L_ii + c``: the natural size of the roots, for relative tolerances."""
         return 1.0 + float(self.k.max()) + self.c
@@ -315,8 +389,11 @@ class CharacteristicMatrix:
         """Gershgorin radius: every root with ``Re lam >= alpha`` has
         ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``."""
         with np.errstate(over="ignore"):
-            return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r))
-                                + self.c * self.d * np.exp(-alpha * self.tau_p)))
+            pin = np.zeros(self.n)
+            on = self.d > 0
+            if self.c > 0:
+                pin[on] = self.c * self.d[on] * np.exp(-alpha * self.tau_p)
+            return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r)) + pin, initial=0.0))
 
     def box(self, alpha):
         """``(X, Y)``: every root with ``Re lam >= alpha`` has ``Re lam <= X`` and ``|Im lam| <= Y``.

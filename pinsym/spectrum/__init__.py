@@ -43,6 +43,7 @@ backward error and root box) is the kit :class:`pinsym._delta.CharacteristicMatr
 :data:`UNCERTIFIED_EXTRA_DISCS`        extra Arnoldi discs of the search without certificate
 :class:`CertificateWarning`            roots returned without certificate
 :class:`CertificateTooCostly`          the certificate's contour would need too many samples
+:class:`BudgetExceeded`                a call ran out of its ``max_seconds`` / ``max_evaluations``
 =====================================  ============================================================
 
 Modules: :mod:`~pinsym.spectrum.search` (the search, :class:`~pinsym.spectrum.search._Search`),
@@ -69,9 +70,11 @@ True
 
 from __future__ import annotations
 
+from .. import _run
 from .. import _validate as _v
 from .._delta import CharacteristicMatrix
-from .certificate import VERIFY_MAX_N, _count
+from .._run import BudgetExceeded
+from .certificate import VERIFY_MAX_N, Certificate, _count_axis
 from .polish import _refine_mp
 from .results import CertificateTooCostly, CertificateWarning, Root
 from .search import _Search
@@ -89,6 +92,7 @@ __all__ = [
     "UNCERTIFIED_EXTRA_DISCS",
     "CertificateWarning",
     "CertificateTooCostly",
+    "BudgetExceeded",
 ]
 
 
@@ -128,22 +132,29 @@ UNCERTIFIED_EXTRA_DISCS = 4
 # the certificate, pinsym.spectrum.certificate, whose cost it bounds.
 
 
-def rightmost_roots(net, k=6, *, verify=None):
-    """The ``k`` rightmost characteristic roots, certified.
+def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
+    """The ``k`` rightmost characteristic roots; each says whether it is certified.
 
     Parameters
     ----------
-    net : PinnedNetwork
+    net : PinnedNetwork or CharacteristicMatrix
     k : int
-        Number of distinct roots wanted (a conjugate pair counts two; if the ``k``-th
-        root has a conjugate partner, the partner is returned too).
+        Number of roots wanted, counted with multiplicity (a conjugate pair counts two, a double
+        root two); the root that reaches ``k`` is returned whole, and so is its conjugate
+        partner.
     verify : bool or None
-        Certify with the argument principle that no root to the right of the last
-        one returned was missed.  ``None`` (default) certifies when
-        ``net.n <= VERIFY_MAX_N`` and the contour is affordable (otherwise it warns
-        with :class:`CertificateWarning`); ``True`` certifies or raises; without a
-        certificate the result rests on the collocation search (shift-invert Arnoldi
-        discs around the shifts) alone, which can miss roots far up the imaginary axis.
+        ``True``: certify all ``k`` with the argument principle (no root right of the last one
+        returned was missed), or raise.  ``None`` (default): certify what is cheap and always
+        wanted, the *dominant* root (the count right of a line just left of it), when
+        ``net.n <= VERIFY_MAX_N``; if even that is out of reach, warn with
+        :class:`CertificateWarning`.  ``False``: the collocation search alone (shift-invert
+        Arnoldi discs around the shifts), which can miss roots far up the imaginary axis.
+        Every :class:`Root` returned has ``certified`` set accordingly.
+    max_seconds, max_evaluations : float or None
+        Budget of the call (seconds; factorisations of ``Delta`` and contour samples); when it
+        runs out, :class:`~pinsym._run.BudgetExceeded` says what was done.
+    progress : bool
+        Show a progress bar on stderr.
 
     Returns
     -------
@@ -153,33 +164,52 @@ def rightmost_roots(net, k=6, *, verify=None):
     Raises
     ------
     ConvergenceError
-        If the search cannot reconcile the roots found with the root count.
+        If the search cannot reconcile the roots found with the root count, or finds fewer
+        than ``k`` roots.
+    CertificateTooCostly
+        With ``verify=True``, if the certificate is out of reach.
+    BudgetExceeded
+        If the budget runs out.
     """
     k = _v.integer("k", k, minimum=1)
-    mode = ("auto" if net.n <= VERIFY_MAX_N else False) if verify is None else ("strict" if verify else False)
-    return _Search(_kit(net)).rightmost(int(k), verify=mode,
-                                                                extra_discs=UNCERTIFIED_EXTRA_DISCS)
+    kit = _kit(net)
+    if verify is None:
+        mode, scope = ("auto" if kit.n <= VERIFY_MAX_N else False), "dominant"
+    else:
+        mode, scope = ("strict" if verify else False), "all"
+    with _run.engine_call("rightmost_roots", kit.n, max_seconds=max_seconds,
+                          max_evaluations=max_evaluations, progress=progress):
+        return _Search(kit).rightmost(int(k), verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
+                                      scope=scope)
 
 
-def dominant_root(net, *, verify=None):
+def dominant_root(net, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
     """The rightmost characteristic root (of a conjugate pair, the member with ``Im >= 0``).
 
-    With ``verify=True`` the argument principle certifies that no root lies to its
-    right; ``None`` (default) does so for ``net.n <= VERIFY_MAX_N`` (see
-    :func:`rightmost_roots`).
+    With ``verify=True`` the argument principle certifies that no root lies to its right (or
+    the call raises); ``None`` (default) does so when ``net.n <= VERIFY_MAX_N`` and warns with
+    :class:`CertificateWarning` when that is out of reach; ``Root.certified`` says which.  The
+    count is taken right of a line just left of the root, so its cost follows the root, not
+    the bulk of the spectrum.  ``max_seconds``, ``max_evaluations`` and ``progress`` as in
+    :func:`rightmost_roots`.
 
     >>> import numpy as np
     >>> from pinsym.model import PinnedNetwork
     >>> L = np.array([[1., -1.], [-1., 1.]])
     >>> r = dominant_root(PinnedNetwork(L, pinned=[0], c=1.0))   # no delay: eig(-(L + cD))
-    >>> round(r.value.real, 12), r.multiplicity
-    (-0.381966011250, 1)
+    >>> round(r.value.real, 12), r.multiplicity, r.certified
+    (-0.381966011250, 1, True)
     """
-    roots = rightmost_roots(net, 1, verify=verify)
+    kit = _kit(net)
+    mode = ("auto" if kit.n <= VERIFY_MAX_N else False) if verify is None else ("strict" if verify else False)
+    with _run.engine_call("dominant_root", kit.n, max_seconds=max_seconds,
+                          max_evaluations=max_evaluations, progress=progress):
+        roots = _Search(kit).rightmost(1, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
+                                      scope="dominant")
     return max(roots[:2], key=lambda r: (round(r.value.real, 12), r.value.imag))
 
 
-def count_roots_right_of(net, alpha=0.0):
+def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=None, progress=False):
     """Number of characteristic roots with ``Re lam > alpha``, with multiplicity.
 
     The argument principle on a box ``[alpha, X] x [-Y, Y]`` that contains every root with
@@ -192,24 +222,84 @@ def count_roots_right_of(net, alpha=0.0):
     (Lambert W zeros).  The phase is sampled adaptively: steps below ``(pi/6)`` over an
     estimate of the phase speed, and phase increments below ``pi/4``.
 
+    ``lam = 0`` is an exact root when ``c = 0`` or hypothesis (H) fails (``Delta(0) = L + cD`` is
+    singular, for every delay); at ``alpha = 0`` it is not counted (it is not right of 0), and
+    the roots right of the axis are counted around it.
+
+    Parameters
+    ----------
+    net : PinnedNetwork or CharacteristicMatrix
+    alpha : float
+        The counting line.
+    max_seconds, max_evaluations, progress
+        Budget and progress bar, as in :func:`rightmost_roots`.
+
+    Returns
+    -------
+    int
+
     Raises
     ------
     ConvergenceError
         If a root lies on (or within rounding of) the line ``Re lam = alpha``.
+    CertificateTooCostly
+        If the contour would need too many samples (far left of the roots the box grows like
+        ``e^{-alpha tau}``).
+    BudgetExceeded
+        If the budget runs out.
     """
     alpha = _v.real("alpha", alpha)
-    return _count(_kit(net), alpha).count
+    kit = _kit(net)
+    with _run.engine_call("count_roots_right_of", kit.n, max_seconds=max_seconds,
+                          max_evaluations=max_evaluations, progress=progress):
+        return _count_axis(Certificate(kit), alpha).count
 
 
-def is_stable(net):
+def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
     """Whether every characteristic root has ``Re lam < 0``.
 
-    Certified by the argument principle for ``net.n <= VERIFY_MAX_N`` (pass
-    ``verify=True`` to :func:`dominant_root` to certify larger networks).  A root on the
-    imaginary axis (to within ``1e-12`` relative) counts as not stable.
+    The verdict is certified: "stable" rests on an argument-principle count of zero roots
+    right of the imaginary axis (the cheapest certificate there is: the box right of 0 is the
+    smallest), "not stable" on a root found with ``Re lam >= 0`` (polished to a backward error
+    near machine precision; a root within ``1e-12`` relative of the axis counts as not
+    stable) or on a positive count; an exact zero root (``c = 0`` or (H) violated) is not
+    stable.  If the count is out of reach the call raises rather than guess.
+
+    Parameters
+    ----------
+    net : PinnedNetwork or CharacteristicMatrix
+    verify : bool or None
+        ``None`` or ``True``: certify as above.  ``False``: the verdict of the collocation
+        search alone (no count; faster, and not a guarantee).
+    max_seconds, max_evaluations, progress
+        Budget and progress bar, as in :func:`rightmost_roots`.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    CertificateTooCostly
+        If the count right of 0 is out of reach (use ``verify=False`` for the search's verdict).
+    BudgetExceeded
+        If the budget runs out.
     """
-    r = dominant_root(net)
-    return bool(r.value.real < -1e-12 * max(1.0, abs(r.value)))
+    kit = _kit(net)
+    with _run.engine_call("is_stable", kit.n, max_seconds=max_seconds,
+                          max_evaluations=max_evaluations, progress=progress):
+        if kit.zero_root_multiplicity():
+            return False
+        search = _Search(kit)
+        roots = search.rightmost(1, verify=False, extra_discs=UNCERTIFIED_EXTRA_DISCS)
+        r = roots[0]
+        if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
+            return False
+        if verify is False:
+            return True
+        _run.stage("counting the roots right of 0")
+        _run.note(dominant_root_uncertified=r.value)
+        return search.certificate.count(0.0, known=roots).count == 0
 
 
 def refine(net, root, dps=50, *, maxit=50):

@@ -12,6 +12,7 @@ roots it found.
 :class:`Certificate`             the counts of one network; owns its low-rank factorisation
 :meth:`Certificate.count`        the count right of ``alpha`` (a :class:`Count` record)
 :func:`_count`                   the same for a one-off count
+:func:`_count_axis`              a count that steps around an exact zero root at ``alpha = 0``
 :class:`_Deflation`              known roots divided out of ``det Delta``, and their principal parts
 :func:`_count_box`               the counting box right of ``alpha``, slightly enlarged
 ===============================  ==================================================================
@@ -25,25 +26,32 @@ Two roots of ``y' = -2 y(t - 1)`` lie right of the imaginary axis (``2 > pi / 2`
 >>> prob = CharacteristicMatrix.from_network(PinnedNetwork([[0.0]], pinned=[0], c=2.0, tau_p=1.0))
 >>> c = _count(prob, 0.0)
 >>> c.count, c.normaliser, c.count == c.normaliser_zeros + c.known_inside + c.winding
-(2, 'low-rank', True)
+(2, 'delay-free', True)
+>>> _count(prob, 0.0, normaliser="low-rank").count   # the determinant lemma agrees
+2
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .. import _run
 from ..errors import ConvergenceError
 from .lowrank import _count_lowrank, _LowRank
 from .normalisers import _DelayFreeNormaliser, _DiagonalNormaliser
-from .results import Count, Root
+from .results import CertificateTooCostly, Count, Root
 from .winding import _inside, _winding
 
-__all__ = ["VERIFY_MAX_N", "Certificate", "_count", "_Deflation", "_count_box"]
+__all__ = ["VERIFY_MAX_N", "Certificate", "_count", "_count_axis", "_Deflation", "_count_box"]
 
 #: ``verify=None`` certifies networks of at most this many nodes: the certificate samples
 #: the contour at O(n) points (the phase of ``det Delta`` moves with every nearby root), each
 #: a factorisation, so it costs O(n) times the search above a few thousand nodes.
 VERIFY_MAX_N = 2000
+
+#: networks of at most this many nodes sample the contour in stacked batches
+#: (:func:`_batched_sampler`): one LAPACK call per chunk of points instead of one per point
+BATCH_MAX_N = 48
 
 
 class Certificate:
@@ -57,12 +65,16 @@ class Certificate:
     ----------
     lowrank_applies : bool
         Whether ``"auto"`` counts use the low-rank determinant lemma (:class:`_LowRank`), whose
-        factorisation is built on the first such count and kept for the later ones.
+        factorisation is built on the first such count and kept for the later ones (networks of
+        more than :data:`BATCH_MAX_N` nodes where it applies).
     """
 
     def __init__(self, prob):
         self.prob = prob
-        self.lowrank_applies = bool(_LowRank.applies(prob))
+        # small networks count faster with the batched generic sampler (stacked n x n LAPACK
+        # calls) than with the low-rank secular function, whose b-zeros and per-point m x m work
+        # dominate when the box is tall (a 10-ring with tau = 10 right of -0.5: 5 s against minutes)
+        self.lowrank_applies = bool(_LowRank.applies(prob)) and prob.n > BATCH_MAX_N
         self._lowrank = None
 
     def lowrank(self):
@@ -116,8 +128,15 @@ class Certificate:
         norm = (_DelayFreeNormaliser(prob, box) if normaliser == "delay-free"
                 else _DiagonalNormaliser(prob, box, hmax))
         defl = _Deflation(prob, known, box)
-        evaluate = _sampler(prob, alpha, norm, defl, hmax, hmin)
-        w, npts = _winding(evaluate, box, hmax, hmin, max_points, batch=False)
+        _run.stage(f"counting the roots right of Re = {alpha:.4g} (box height {Yb:.3g}, {norm.name} normaliser)")
+        if prob.n <= BATCH_MAX_N:
+            # small networks: all samples of a refinement round in one stacked LAPACK call, and
+            # twenty times more of them allowed (they cost microseconds, not a factorisation each)
+            evaluate = _batched_sampler(prob, alpha, norm, defl, hmax, hmin)
+            w, npts = _winding(evaluate, box, hmax, hmin, 20 * max_points, batch=True)
+        else:
+            evaluate = _sampler(prob, alpha, norm, defl, hmax, hmin)
+            w, npts = _winding(evaluate, box, hmax, hmin, max_points, batch=False)
         count = norm.zero_count + defl.inside + w
         if count < 0:
             raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
@@ -130,17 +149,94 @@ def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
     return Certificate(prob).count(alpha, known=known, max_points=max_points, normaliser=normaliser)
 
 
+def _count_axis(cert, alpha, *, known=(), max_points=50000):
+    """:meth:`Certificate.count` right of ``alpha``, and at ``alpha = 0`` around an exact zero root.
+
+    ``lam = 0`` is a root of multiplicity ``m0`` for every delay when ``c = 0`` or (H) fails
+    (:meth:`~pinsym._delta.CharacteristicMatrix.zero_root_multiplicity`).  Then the roots with
+    ``Re lam > 0`` are counted right of ``+delta`` and, as a check that the strip ``|Re lam| < delta``
+    holds no root but the zero one, right of ``-delta`` with the zero root divided out:
+    ``count(-delta) - m0 == count(+delta)``, for ``delta = 1e-7 scale`` and, failing that, a
+    hundred times less; a root that stays within the strip raises ``ConvergenceError``."""
+    prob = cert.prob
+    if alpha != 0.0 or not prob.zero_root_multiplicity():
+        return cert.count(alpha, known=known, max_points=max_points)
+    m0 = prob.zero_root_multiplicity()
+    zero = Root(0j, 0.0, m0, 0, "exact")
+    known = [r for r in known if abs(r.value if isinstance(r, Root) else complex(r)) > 0] + [zero]
+    delta = 1e-7 * prob.scale()
+    for _ in range(2):
+        right = cert.count(delta, known=known, max_points=max_points)
+        left = cert.count(-delta, known=known, max_points=max_points)
+        if left.count - m0 == right.count:
+            return right
+        delta *= 1e-2
+    raise ConvergenceError(
+        f"count_roots_right_of: lam = 0 is an exact root of multiplicity {m0} (c = 0 or hypothesis (H) "
+        f"fails), and other roots lie within {delta * 100:.3g} of the imaginary axis",
+        {"alpha": alpha, "zero_multiplicity": m0, "left": left.count, "right": right.count})
+
+
 def _count_box(prob, alpha):
     """``(alpha, X, Y)``: the box of :meth:`~pinsym._delta.CharacteristicMatrix.box` enlarged by
     rounding margins (and made at least a tenth as high as wide: a flat box would graze real
     roots), or ``None`` if it is empty."""
     X, Y = prob.box(alpha)
+    if not (np.isfinite(X) and np.isfinite(Y)):
+        raise CertificateTooCostly(
+            f"count_roots_right_of: the box of the roots right of alpha = {alpha:.6g} is beyond "
+            f"floating-point range (it grows like e^(-alpha tau) with tau = {prob.tau_max:g}); count "
+            f"right of a line further right", {"alpha": alpha, "X": X, "Y": Y})
     if alpha >= X:
         return None
     scale = prob.scale()
     Xb = X + 1e-3 * (X - alpha) + 1e-9 * scale
     Yb = max(Y * (1 + 1e-3) + 1e-9 * scale, 0.1 * (Xb - alpha))
     return (alpha, Xb, Yb)
+
+
+def _batched_sampler(prob, alpha, norm, defl, hmax, hmin, chunk=256):
+    """:func:`_sampler` for small networks (``n <= BATCH_MAX_N``): the same phase and step at a
+    whole array of points, from stacked ``Delta`` matrices (``slogdet`` and ``solve`` broadcast
+    over the points, in chunks of ``chunk``)."""
+    rng = np.random.default_rng(99)
+    probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
+    A = prob.A_dense().astype(complex)
+    eye = np.eye(prob.n)
+    k, cd = prob.k, prob.c * prob.d
+
+    def block(z):
+        _run.tick(z.size)
+        er, ep = np.exp(-z * prob.tau_r), np.exp(-z * prob.tau_p)
+        M = -er[:, None, None] * A[None, :, :]
+        idx = np.arange(prob.n)
+        M[:, idx, idx] += z[:, None] + k[None, :] + ep[:, None] * cd[None, :]
+        sign, logabs = np.linalg.slogdet(M)
+        bad = ~np.isfinite(logabs)
+        if np.any(bad):
+            lam = complex(z[np.flatnonzero(bad)[0]])
+            raise ConvergenceError(
+                f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
+                f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
+        dP = (prob.tau_r * er)[:, None, None] * (A @ probes)[None, :, :] \
+            + (1.0 - prob.tau_p * ep[:, None] * cd[None, :])[:, :, None] * probes[None, :, :]
+        nph, nprobe = norm.batch(z, probes)
+        with np.errstate(over="ignore", invalid="ignore"):
+            Ym = np.linalg.solve(M, dP) - nprobe - defl.principal_many(z, probes)
+            fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=1), axis=1))
+            tr = np.abs(np.mean(np.sum(probes.conj()[None, :, :] * Ym, axis=1), axis=1))
+        speed = np.where(np.isfinite(fro), fro + tr, np.inf) + norm.speed_many(z, hmin)
+        with np.errstate(divide="ignore"):
+            h = np.where(speed > 0, (np.pi / 6) / speed, hmax)
+        ph = np.angle(sign) - nph - defl.phase_many(z)
+        return ph, np.clip(h, hmin, hmax)
+
+    def evaluate(z):
+        z = np.asarray(z, dtype=complex)
+        parts = [block(z[i:i + chunk]) for i in range(0, z.size, chunk)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    return evaluate
 
 
 def _sampler(prob, alpha, norm, defl, hmax, hmin):
@@ -225,6 +321,19 @@ class _Deflation:
         if not self.r_all.size:
             return 0.0
         return float(np.sum(self.m_all * np.angle(lam - self.r_all)))
+
+    def phase_many(self, z):
+        """:meth:`phase` at the points ``z`` at once."""
+        if not self.r_all.size:
+            return np.zeros(len(z))
+        return np.sum(self.m_all[None, :] * np.angle(np.asarray(z)[:, None] - self.r_all[None, :]), axis=1)
+
+    def principal_many(self, z, probes):
+        """:meth:`principal` at the points ``z`` at once: ``(B, n, p)``."""
+        if self.V is None:
+            return 0.0
+        up = self.U @ probes
+        return self.V @ (up[None, :, :] / (np.asarray(z)[:, None] - self.rp[None, :])[:, :, None])
 
     def principal(self, lam, probes):
         """The principal parts of ``Delta^{-1} Delta'`` at the known roots, applied to ``probes``."""

@@ -41,6 +41,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
+from .. import _run
+
 __all__ = ["Collocation", "cheb", "lagrange_row"]
 
 
@@ -162,6 +164,7 @@ class Collocation:
         A = p.A
 
         def apply(w):
+            _run.tick(0)  # the time budget is checked at each Arnoldi step
             w = np.asarray(w, dtype=complex).ravel()
             rhs = w[:n].copy()
             if N:

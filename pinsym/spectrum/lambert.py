@@ -49,20 +49,47 @@ def _scalar_zeros_many(kk, cs, tp, alpha_low, im_max):
     zs, ids = [(-(kk + cs[flat])).astype(complex)], [idx[flat]]
     keep = zs[0].real > alpha_low
     zs[0], ids[0] = zs[0][keep], ids[0][keep]
-    arg = -cs[~flat] * tp * np.exp(kk * tp)
+    # log of the argument -c tp e^{kk tp}: e^{kk tp} overflows for kk tp > 709 (strong links with
+    # a long delay), where W is evaluated from the logarithm instead
+    with np.errstate(over="ignore"):
+        arg = -cs[~flat] * tp * np.exp(kk * tp)
+    logarg = np.log((-cs[~flat] * tp).astype(complex)) + kk * tp
     live = idx[~flat]
     j = 0
     while live.size:
-        a = arg[np.searchsorted(idx[~flat], live)]
+        pos = np.searchsorted(idx[~flat], live)
+        a, la = arg[pos], logarg[pos]
         for b in ([0] if j == 0 else [j, -j]):
-            z = -kk + lambertw(a, b) / tp
+            z = -kk + _lambertw_log(a, la, b, lambertw) / tp
             ok = (z.real > alpha_low) & (np.abs(z.imag) <= im_max)
             zs.append(z[ok])
             ids.append(live[ok])
         j += 1
         if j >= 2:
             # |W_j| >= (2|j| - 2) pi: Re W_j <= log|arg| - log((2j - 2) pi), |Im W_j| >= (2j - 2) pi
-            done = ((-kk + (np.log(np.abs(a)) - np.log((2 * j - 2) * np.pi)) / tp < alpha_low)
+            done = ((-kk + (la.real - np.log((2 * j - 2) * np.pi)) / tp < alpha_low)
                     | ((2 * j - 2) * np.pi / tp > im_max))
             live = live[~done]
     return np.concatenate(zs), np.concatenate(ids)
+
+
+def _lambertw_log(x, logx, b, lambertw):
+    """``W_b(x)`` given ``x`` and ``log x`` (principal logarithm; arrays): scipy's ``lambertw`` of
+    ``x`` where it is representable (``Re log x < 700``), else Newton on ``w + log w = log x + 2 pi i b``, the
+    defining equation of branch ``b`` for large ``|x|`` (started from ``L - log L``,
+    ``L = log x + 2 pi i b``; quadratic convergence, ``|L| > 700``)."""
+    logx = np.asarray(logx, dtype=complex)
+    out = np.empty(logx.shape, dtype=complex)
+    small = logx.real < 700.0
+    if np.any(small):
+        out[small] = lambertw(np.asarray(x)[small], b)
+    if np.any(~small):
+        L = logx[~small] + 2j * np.pi * b
+        w = L - np.log(L)
+        for _ in range(60):
+            step = (w + np.log(w) - L) / (1.0 + 1.0 / w)
+            w = w - step
+            if np.all(np.abs(step) <= 4e-16 * np.abs(w)):
+                break
+        out[~small] = w
+    return out

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _run
 from ..errors import ConvergenceError
 from .lambert import _scalar_zeros_many
 from .results import Count, Root
@@ -69,8 +70,12 @@ class _LowRank:
     def applies(prob):
         """Whether the factorisation exists and is affordable for ``prob``."""
         m = int(np.count_nonzero(prob.d)) if prob.c > 0 else 0
+        # the b_i carry e^{L_ii tau_r}: beyond exp's range (L_ii tau_r > 700: strong links and a long
+        # transmission delay) the factorisation loses the roots next to the axis (a ring of weight
+        # 100 with tau_r = 5 counted 0 roots where there are 10), so the generic count is used
         return (prob.hermitian and prob.n <= _LOWRANK_MAX_N and m <= _LOWRANK_MAX_M
-                and (prob.tau_r == 0.0 or np.all(prob.k == prob.k[0])))
+                and (prob.tau_r == 0.0 or (np.all(prob.k == prob.k[0])
+                                           and float(prob.k[0]) * prob.tau_r <= 700.0)))
 
     def b_zeros(self, box, margin=0.0):
         """Distinct zeros of ``prod_i b_i`` (eigenvalues equal to rounding merged) with
@@ -204,6 +209,7 @@ def _sampler(lr, zj, R, t, hmax, hmin):
         if z.size > chunk:
             parts = [evaluate(z[i:i + chunk]) for i in range(0, z.size, chunk)]
             return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+        _run.tick(z.size)  # m x m determinants: one evaluation each
         if zj.size:  # a sample on a divided-out point: g_d is smooth there, sample next to it
             close = np.min(np.abs(z[:, None] - zj[None, :]), axis=1) <= 1e-10 * scale
             z = np.where(close, z + 1e-9j * scale, z)

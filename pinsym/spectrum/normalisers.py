@@ -60,6 +60,19 @@ class _DiagonalNormaliser:
         ratio = (1.0 - p.c * p.tau_p * p.d * np.exp(-lam * p.tau_p)) / d0
         return np.angle(d0).sum(), ratio[:, None] * probes
 
+    def batch(self, z, probes):
+        """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
+        p = self.prob
+        z = np.asarray(z, dtype=complex)[:, None]
+        ep = np.exp(-z * p.tau_p)
+        d0 = z + p.k + self.beta + p.c * p.d * ep
+        ratio = (1.0 - p.c * p.tau_p * p.d * ep) / d0
+        return np.angle(d0).sum(axis=1), ratio[:, :, None] * probes[None, :, :]
+
+    def speed_many(self, z, hmin):
+        """:meth:`speed` at the points ``z`` at once."""
+        return np.array([self.speed(lam, hmin) for lam in z]) if self.zeros.size else np.zeros(len(z))
+
     def speed(self, lam, hmin):
         """The phase speed of the normaliser's own zeros at ``lam`` (for the step control)."""
         if not self.zeros.size:
@@ -117,9 +130,31 @@ class _DelayFreeNormaliser:
                                    {"lam": lam})
         return G.phase_logabs()[0], G.solve(probes)
 
+    def batch(self, z, probes):
+        """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
+        z = np.asarray(z, dtype=complex)
+        if self._Q is not None:
+            d = z[:, None] + self.beta + self._ev[None, :]
+            if np.any(d == 0):
+                raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
+                                       "contour", {"lam": complex(z[np.flatnonzero(np.any(d == 0, axis=1))[0]])})
+            qp = self._Q.T @ probes
+            return np.angle(d).sum(axis=1), self._Q @ (qp[None, :, :] / d[:, :, None])
+        M = np.asarray(self._M.toarray() if sp.issparse(self._M) else self._M, dtype=complex)
+        Ms = M[None, :, :] + z[:, None, None] * np.eye(self.prob.n)[None, :, :]
+        sign, logabs = np.linalg.slogdet(Ms)
+        if np.any(~np.isfinite(logabs)):
+            raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
+                                   {"lam": complex(z[np.flatnonzero(~np.isfinite(logabs))[0]])})
+        return np.angle(sign), np.linalg.solve(Ms, np.broadcast_to(probes, (z.size,) + probes.shape))
+
     def speed(self, lam, hmin):
         """No extra phase speed: the normaliser's zeros are in the probes' ``N^{-1} N'``."""
         return 0.0
+
+    def speed_many(self, z, hmin):
+        """:meth:`speed` at the points ``z`` at once."""
+        return np.zeros(len(z))
 
 
 def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):

@@ -56,6 +56,9 @@ class Polished:
     converged : bool
     vector : ndarray
         The last right null-vector iterate.
+    error : float
+        Forward-error estimate (:meth:`~pinsym._delta.CharacteristicMatrix.root_error`): the
+        distance below which two polished values may be one root; ``inf`` for a Jordan chain.
     """
 
     value: complex
@@ -63,6 +66,7 @@ class Polished:
     iterations: int
     converged: bool
     vector: np.ndarray
+    error: float = np.inf
 
 
 def _polish(prob, lam, v=None, w=None, maxit=40):
@@ -119,7 +123,15 @@ def _polish_steps(prob, lam, v, w, maxit):
             converged = True  # the steps stagnate at the rounding level
             break
         prev = abs(step)
-    return Polished(complex(lam), prob.backward_error(lam, v), it, converged, v)
+    return _polished(prob, lam, v, w, it, converged)
+
+
+def _polished(prob, lam, v, w, it, converged):
+    """The :class:`Polished` record of ``(lam, v, w)``."""
+    lam = complex(lam)
+    with np.errstate(over="ignore", invalid="ignore"):
+        err = prob.root_error(lam, v, w) if np.isfinite(lam) else np.inf
+    return Polished(lam, prob.backward_error(lam, v), it, converged, v, err)
 
 
 def _polish_rii(prob, lam, v, F, maxit=60):
@@ -164,7 +176,7 @@ def _polish_rii(prob, lam, v, F, maxit=60):
         if it > 3 and moved <= 64 * _EPS * max(abs(lam), 1e-2 * scale) and prob.backward_error(lam, v) <= 1e-13:
             converged = True  # rounding floor
             break
-    return Polished(complex(lam), prob.backward_error(lam, v), it, converged, v)
+    return _polished(prob, lam, v, w, it, converged)
 
 
 def _refine_mp(prob, lam0, dps, maxit):

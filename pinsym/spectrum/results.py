@@ -43,6 +43,10 @@ class Root:
         Newton iterations used by the polish.
     method : str
         How it was obtained, e.g. ``"collocation+newton"`` or ``"eig"``.
+    certified : bool
+        Whether an argument-principle count (or, for ``"eig"``, the complete eigenvalue set of
+        the delay-free network) proves that no root to its right was missed and that its
+        multiplicity is right.
     """
 
     value: complex
@@ -50,6 +54,10 @@ class Root:
     multiplicity: int = 1
     iterations: int = 0
     method: str = "collocation+newton"
+    certified: bool = False
+
+    def __complex__(self):
+        return complex(self.value)
 
     @property
     def real(self):

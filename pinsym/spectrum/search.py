@@ -29,11 +29,13 @@ one network in steps that hand each other records:
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
+from .. import _run
 from .._delta import LU
 from ..errors import ConvergenceError
 from .certificate import Certificate
@@ -100,7 +102,7 @@ class Exploration:
 
 @dataclass(frozen=True)
 class _Group:
-    """Collocation eigenvalues that agree to ``1e-6`` relative: the first one's value and vector,
+    """Collocation eigenvalues that agree to ``1e-9`` relative: the first one's value and vector,
     and how many each Arnoldi run found."""
 
     est: complex
@@ -169,19 +171,24 @@ class _Search:
         # so it wants the roots next to the counting line polished; the low-rank one does not
         self.polish_below = not self.certificate.lowrank_applies
 
-    def rightmost(self, k, verify=True, extra_discs=0):
+    def rightmost(self, k, verify=True, extra_discs=0, scope="all"):
         """The ``k`` rightmost roots (see :func:`pinsym.spectrum.rightmost_roots`).
 
         ``verify`` is ``"strict"`` (certify or raise), ``"auto"`` (certify, or warn with
         :class:`CertificateWarning` if that is too costly) or false; without it, up to
-        ``extra_discs`` more Arnoldi discs are placed over the root box."""
+        ``extra_discs`` more Arnoldi discs are placed over the root box.  ``scope`` is ``"all"``
+        (certify the ``k`` roots: the count right of a line in the gap below the ``k``-th) or
+        ``"dominant"`` (the count right of a line just left of the first root and its
+        partner); each :class:`Root` returned says whether it is certified."""
         p = self.prob
         if p.tau_r == 0.0 and p.tau_p == 0.0:
             roots = self._no_delay_roots()
             if roots is not None:
                 return _take(roots, k)
+        _run.stage("searching (collocation + Arnoldi)")
         state = self._converge(k)
         out = _take(state.roots, k)
+        _run.note(roots_found=len(out))
         if not verify and state.coll.N and p.n < _RII_MIN_N:
             # without the certificate, cover the root box right of the k-th root with up to four
             # more Arnoldi discs: insurance, not a guarantee (on 150 random networks the search
@@ -193,7 +200,7 @@ class _Search:
                 out = _take(state.roots, k)
         if verify:
             try:
-                out = self._certify(out, state, k)
+                out = self._certify(out, state, k, scope)
             except CertificateTooCostly as exc:
                 if verify == "strict":
                     raise
@@ -206,25 +213,31 @@ class _Search:
         p = self.prob
         if p.n <= 2000:
             M = -(np.diag(p.k) - p.A_dense() + np.diag(p.c * p.d))
-            ev = np.linalg.eigvals(M)
-            return _cluster_eig(ev, self.scale)
+            return _cluster_eig(M, self.scale)
         return None
 
     def _converge(self, k):
         """Explore collocations of ``N = 8, 16, ...`` intervals until the polished roots agree with
-        their estimates; the last :class:`Exploration`."""
+        their estimates and at least ``k`` are found; the last :class:`Exploration`."""
         p = self.prob
         N = self.N0 if p.n < _RII_MIN_N else 8
         nev = min(max(2 * k + 6, 8), 60)  # estimates of the next roots also speed up the certificate
         while True:
+            _run.stage(f"searching: collocation of N = {N} intervals")
             coll = Collocation(p, N)
             state = self._explore(coll, k, nev)
-            if state.converged or N >= self.NMAX or coll.N == 0:
+            enough = sum(r.multiplicity for r in state.roots) >= k
+            if (state.converged and enough) or coll.N == 0:
+                return state
+            if N >= self.NMAX:
+                if not enough:
+                    raise ConvergenceError(
+                        f"rightmost_roots: found {sum(r.multiplicity for r in state.roots)} of the k = {k} "
+                        f"roots asked for with N = {N} collocation intervals (the most tried): the next "
+                        f"roots lie too far left for the collocation to resolve them; ask for fewer",
+                        {"N": N, "found": sum(r.multiplicity for r in state.roots), "k": k})
                 return state
             N *= 2
-            if N > self.NMAX:
-                raise ConvergenceError("rightmost_roots: collocation did not converge",
-                                       {"N": N // 2})
 
     def _uncovered(self, out, discs, max_extra):
         """Shifts for up to ``max_extra`` more Arnoldi discs over the root box right of the last
@@ -267,13 +280,13 @@ class _Search:
         # convergence test: polished roots agree with their collocation estimates
         converged = bool(roots) and all(
             abs(lam - est) <= 1e-6 * self.scale * max(1.0, abs(lam) / self.scale)
-            for lam, _r, _i, _m, est in polished[: max(k, 1)])
+            for lam, _r, _i, _m, est, _e in polished[: max(k, 1)])
         discs = tuple((complex(s), run.radius) for s, run in zip(shifts, runs))
         return Exploration(tuple(roots), converged, discs, tuple(estimates), tuple(below), coll, nev)
 
     def _groups(self, runs):
         """The collocation eigenvalues of the runs (``Im >= 0``), rightmost first, grouped when
-        they agree to ``1e-6`` relative: a list of :class:`_Group`."""
+        they agree to ``1e-9`` relative: a list of :class:`_Group`."""
         cand = []  # (lam_col, v, run)
         for i, run in enumerate(runs):
             lam, V = run.values, run.vectors
@@ -282,7 +295,11 @@ class _Search:
                     cand.append((complex(lam[j]), V[:, j], i))
         cand.sort(key=lambda t: -t[0].real)
         groups = []
-        tol = 1e-6 * self.scale
+        # the same collocation eigenvalue seen by two Arnoldi runs agrees to ~1e-10 |lam - sigma|;
+        # distinct roots can be much closer than 1e-6 of the scale (weights 1e4 and 1e-4 in one
+        # graph), and the copies of a Jordan chain split by ~1e-8: those are polished apart and
+        # merged by _cluster, which knows their condition numbers
+        tol = 1e-9 * self.scale
         for lam0, v0, i in cand:
             for g in groups:
                 if abs(g.est - lam0) <= tol * max(1.0, abs(lam0) / self.scale):
@@ -323,31 +340,40 @@ class _Search:
             lam = r.value
             if not r.converged or abs(lam - est) > 1e-3 * self.scale * max(1.0, abs(lam) / self.scale):
                 continue  # no convergence, or Newton strayed to another root than the estimate's
-            polished.append((lam, r.residual, r.iterations, dict(g.runs), est))
+            polished.append((lam, r.residual, r.iterations, dict(g.runs), est, r.error))
             if kth_real is None:
-                nroots += 1 if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)) else 2
+                nroots += max(g.runs.values()) * (1 if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)) else 2)
                 if nroots >= k:
                     kth_real = lam.real
             elif lam.real < kth_real - 1e-9 * self.scale:
                 below.append(lam.real)
         return polished, estimates, below
 
-    def _certify(self, out, state, k):
-        """Check with the argument principle that ``out`` are the rightmost roots, exploring more
-        shifts (and after three attempts a finer collocation) while the count disagrees with
-        the roots of ``state`` (an :class:`Exploration`) right of the counting line."""
+    def _certify(self, out, state, k, scope="all"):
+        """Check with the argument principle that ``out`` are the rightmost roots (``scope``
+        ``"all"``) or that the first of them is (``"dominant"``), exploring more shifts (and after
+        three attempts a finer collocation) while the count disagrees with the roots of ``state``
+        (an :class:`Exploration`) right of the counting line.  Returns ``out`` with the roots
+        right of the line marked certified."""
         for attempt in range(6):
-            alpha = _gap_alpha(out, state.roots, self.scale, state.below)
+            if scope == "dominant":
+                alpha = _gap_alpha(_take(out, 1), state.roots, self.scale, state.below,
+                                   tight=self.prob.tau_max)
+            else:
+                alpha = _gap_alpha(out, state.roots, self.scale, state.below)
             expected = sum(r.multiplicity for r in state.roots if r.value.real > alpha)
+            _run.stage(f"certifying: counting the roots right of Re = {alpha:.4g}")
             counted = self.certificate.count(alpha, known=list(state.roots) + list(state.estimates)).count
             if counted == expected:
-                return [r for r in out]
+                return [replace(r, certified=True) if r.value.real > alpha else r for r in out]
             # missed roots: explore more shifts up the imaginary axis and more eigenvalues
             coll = state.coll
             R = self.prob.box(alpha)[1]
             ms = 4 * (attempt + 1)
             shifts = [complex(max(alpha, 0.0) + 1e-3 * self.scale, R * (j + 1) / ms) for j in range(ms)]
             nev = min(state.nev * 2, 200)
+            _run.stage(f"the count right of Re = {alpha:.4g} is {counted}, {expected} roots found there: "
+                       f"exploring {ms} more shifts")
             state = self._explore(coll, k, nev, extra_shifts=shifts)
             if counted > expected and attempt >= 2:
                 coll = Collocation(self.prob, min(coll.N * 2, self.NMAX))
@@ -358,35 +384,48 @@ class _Search:
             {"alpha": alpha, "counted": counted, "found": expected})
 
 
-def _gap_alpha(out, roots, scale, below=()):
+def _gap_alpha(out, roots, scale, below=(), tight=None):
     """A vertical line just left of the returned roots, in the middle of the gap to the next root
-    (from ``roots`` and the real parts ``below`` of estimates of the next ones)."""
+    (from ``roots`` and the real parts ``below`` of estimates of the next ones).
+
+    With ``tight`` (the largest delay), the line is at most ``0.5 / tight`` left of the last
+    root: the box of the count grows like ``e^{-alpha tau}``, so a line deep in a wide gap can
+    cost orders of magnitude more than one next to the root, and certifies no more about it."""
     last = min(r.value.real for r in out)
     below = sorted({r.value.real for r in roots if r.value.real < last - 1e-9 * scale}
                    | {float(b) for b in below if b < last - 1e-9 * scale}, reverse=True)
     gap = (last - below[0]) if below else 0.2 * scale
-    return last - min(0.5 * gap, 0.1 * scale)
+    step = min(0.5 * gap, 0.1 * scale)
+    if tight:
+        step = min(step, 0.5 / tight)
+    return last - step
 
 
 def _cluster(polished, scale):
-    """Merge polished roots ``(lam, residual, iterations, runs, estimate)``.
+    """Merge polished roots ``(lam, residual, iterations, runs, estimate, error)``.
 
-    ``runs`` maps each Arnoldi run to the number of collocation eigenvalues of the group
-    it found.  Groups that polish to one root add their counts run by run, and the
-    multiplicity is the largest count of one run (a run finds every copy within its
-    radius; different runs see the same eigenvalues again)."""
+    Two values are one root when they are within ``1e-7`` of the scale *and* within a hundred
+    times their forward-error estimates (``error``, from the condition number): the copies of a
+    semisimple multiple root polish to the same value, those of a Jordan chain to values whose
+    condition number is infinite, while two simple roots closer than the scale's ``1e-7``
+    (weights 1e4 and 1e-4 in one graph) stay apart.  ``runs`` maps each Arnoldi run to the
+    number of collocation eigenvalues of the group it found.  Groups that polish to one root
+    add their counts run by run, and the multiplicity is the largest count of one run (a run
+    finds every copy within its radius; different runs see the same eigenvalues again)."""
     tol = 1e-7 * scale
     groups = []
-    for lam, res, its, runs, _est in sorted(polished, key=lambda t: (-t[0].real, -t[0].imag)):
+    for lam, res, its, runs, _est, err in sorted(polished, key=lambda t: (-t[0].real, -t[0].imag)):
         for g in groups:
-            if abs(g["lam"] - lam) <= tol * max(1.0, abs(lam) / scale):
+            dist = abs(g["lam"] - lam)
+            if dist <= tol * max(1.0, abs(lam) / scale) and dist <= 100.0 * (g["err"] + err):
                 for r, m in runs.items():
                     g["runs"][r] = g["runs"].get(r, 0) + m
+                g["err"] = max(g["err"], err)
                 if res < g["res"]:
                     g["lam"], g["res"], g["its"] = lam, res, its
                 break
         else:
-            groups.append({"lam": lam, "res": res, "its": its, "runs": dict(runs)})
+            groups.append({"lam": lam, "res": res, "its": its, "runs": dict(runs), "err": err})
     roots = []
     for g in groups:
         lam, m = g["lam"], max(g["runs"].values())
@@ -400,28 +439,48 @@ def _cluster(polished, scale):
     return roots
 
 
-def _cluster_eig(ev, scale):
-    """Eigenvalues ``ev`` equal to ``1e-7 scale`` merged into roots (method ``"eig"``), with the
-    number merged as multiplicity."""
-    ev = np.sort_complex(ev)
+def _cluster_eig(M, scale):
+    """The eigenvalues of ``M`` as roots (method ``"eig"``, certified: the set is complete), the
+    copies of a multiple eigenvalue merged with their number as multiplicity.
+
+    Two eigenvalues are one when they are within ``1e-7`` of the scale and within a thousand
+    times ``eps ||M|| (kappa_i + kappa_j)``, their first-order error bounds (``kappa`` the
+    eigenvalue condition number ``1 / |y^H x|`` from the left and right eigenvectors): a
+    semisimple multiple eigenvalue is computed to ``eps ||M||`` in each copy, a Jordan block's
+    copies split by ``~ sqrt(eps)`` with ``kappa ~ 1 / sqrt(eps)``, and distinct eigenvalues
+    stay apart however close they are relative to the scale."""
+    ev, Y, X = sla.eig(M, left=True, right=True)
+    with np.errstate(divide="ignore"):
+        kappa = 1.0 / np.abs(np.sum(Y.conj() * X, axis=0))
+    err = 1e3 * np.finfo(float).eps * max(np.linalg.norm(M, 1), np.finfo(float).tiny) * kappa
+    order = np.argsort(-ev.real, kind="stable")
+    ev, err = ev[order], err[order]
     tol = 1e-7 * scale
     roots, used = [], np.zeros(ev.size, dtype=bool)
     for i in range(ev.size):
         if used[i]:
             continue
-        same = np.flatnonzero(~used & (np.abs(ev - ev[i]) <= tol))
+        d = np.abs(ev - ev[i])
+        same = np.flatnonzero(~used & (d <= tol) & (d <= err + err[i]))
         used[same] = True
         lam = complex(ev[same].mean())
         if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
             lam = complex(lam.real, 0.0)
-        roots.append(Root(lam, 0.0, int(same.size), 0, "eig"))
+        roots.append(Root(lam, 0.0, int(same.size), 0, "eig", certified=True))
     roots.sort(key=lambda r: (-round(r.value.real, 12), -r.value.imag))
     return roots
 
 
 def _take(roots, k):
-    """The first ``k`` of ``roots``, and the next one if it is the conjugate partner of the last."""
-    out = list(roots[:k])
-    if out and len(roots) > k and out[-1].value.imag > 0 and abs(roots[k].value - out[-1].value.conjugate()) < 1e-9 * (1 + abs(out[-1].value)):
-        out.append(roots[k])
+    """The rightmost roots up to ``k`` counted with multiplicity (the root that reaches ``k`` is
+    taken whole), and the next one if it is the conjugate partner of the last."""
+    out, total = [], 0
+    for r in roots:
+        if total >= k:
+            break
+        out.append(r)
+        total += r.multiplicity
+    rest = roots[len(out):]
+    if out and rest and out[-1].value.imag > 0 and abs(rest[0].value - out[-1].value.conjugate()) < 1e-9 * (1 + abs(out[-1].value)):
+        out.append(rest[0])
     return out
