@@ -3,14 +3,16 @@
 Private module of :mod:`pinsym.spectrum`.  The search (:mod:`~pinsym.spectrum.search`) hands
 each collocation estimate to :func:`_polish` (a factorisation per step) or, for large
 networks, to :func:`_polish_rii` (the factorisation of the Arnoldi shift reused); both return a
-:class:`Polished` record.  :func:`_refine_mp` is the multiprecision loop behind
-:func:`pinsym.spectrum.refine`.
+:class:`Polished` record.  :func:`_refine_mp` is the multiprecision refinement behind
+:func:`pinsym.spectrum.refine`: python-flint (:mod:`~pinsym.spectrum.highprec`) when it is
+importable, else the mpmath loop :func:`_refine_mpmath`.
 
 ===============================  ==================================================================
 :class:`Polished`                a polished root: value, residual, iterations, converged, vector
 :func:`_polish`                  two-sided Rayleigh-functional Newton in double precision
 :func:`_polish_rii`              residual inverse iteration with one fixed factorisation
-:func:`_refine_mp`               two-sided Rayleigh-functional Newton in mpmath
+:func:`_refine_mp`               the refinement: python-flint if importable, else the mpmath loop
+:func:`_refine_mpmath`           two-sided Rayleigh-functional Newton in mpmath
 ===============================  ==================================================================
 
 Examples
@@ -33,7 +35,7 @@ import scipy.sparse as sp
 
 from ..errors import ConvergenceError
 
-__all__ = ["Polished", "_polish", "_polish_rii", "_refine_mp", "_RII_MIN_N"]
+__all__ = ["Polished", "_polish", "_polish_rii", "_refine_mp", "_refine_mpmath", "_RII_MIN_N"]
 
 _EPS = np.finfo(float).eps
 
@@ -168,10 +170,26 @@ def _polish_rii(prob, lam, v, F, maxit=60):
 
 
 def _refine_mp(prob, lam0, dps, maxit):
+    """Refine the root near ``lam0`` to ``dps`` digits; returns an ``mpmath.mpc``.
+
+    With python-flint importable (``highprec._FLINT`` not ``None``): the mixed-precision
+    Newton of :func:`~pinsym.spectrum.highprec._refine_ball`, whose value is certified by a
+    Krawczyk test, or when that fails, checked by a refinement at ``dps + 20`` digits.
+    Otherwise :func:`_refine_mpmath`.  Raises ``ConvergenceError`` when Newton does not
+    converge in ``maxit`` steps."""
+    from . import highprec
+
+    if highprec._FLINT is not None:
+        return highprec._refine_ball(prob, lam0, dps, maxit)[0]
+    return _refine_mpmath(prob, lam0, dps, maxit)
+
+
+def _refine_mpmath(prob, lam0, dps, maxit):
     """Two-sided Rayleigh-functional Newton on ``Delta`` in ``dps + 10`` digits (mpmath) from
     ``lam0``, to a step below ``10^{-dps-3} max(1, |lam|)``; the entries of ``L`` are taken as the
     exact binary numbers they are.  Returns an ``mpmath.mpc``; raises ``ConvergenceError``
-    after ``maxit`` steps."""
+    after ``maxit`` steps.  ``O(n^3)`` mpmath operations per step: the fallback of
+    :func:`_refine_mp` without python-flint."""
     import mpmath as mp
 
     n = prob.n
