@@ -213,12 +213,26 @@ def is_stable(net):
 
 
 def refine(net, root, dps=50, *, maxit=50):
-    """Refine a root to ``dps`` significant digits with mpmath.
+    """Refine a root to ``dps`` significant digits.
 
-    Two-sided Rayleigh-functional Newton on ``Delta`` in ``dps + 10`` digits of working
-    precision; the entries of ``L`` are taken as the exact binary numbers they are.
-    Cost is ``O(n^3)`` multiprecision operations per step: meant for checking, for
-    networks of up to a few hundred nodes.
+    The working precision is ``dps + 10`` digits; the entries of ``L``, ``c`` and the delays
+    are taken as the exact binary numbers they are.  With python-flint (a dependency):
+    Newton on the bordered system ``[Delta(lam) v; z^H v - 1] = 0`` with residuals in ball
+    arithmetic and corrections from the double-precision inverse of its Jacobian
+    (:mod:`pinsym.spectrum.highprec`; ``O(n^3)`` double-precision work once and
+    ``O(n^2)`` per step: seconds at n = 1000); without it, the two-sided
+    Rayleigh-functional Newton in mpmath (``O(n^3)`` multiprecision operations per step:
+    minutes at n = 300).
+
+    Digits guaranteed (python-flint).  Write ``tol = 10^-dps max(1, |z|)`` for the
+    returned ``z``.  Either a Krawczyk test in ball arithmetic proves that an algebraically
+    simple characteristic root lies within ``r <= tol`` of ``z`` (directly, or through a
+    certified refinement at ``dps + 20`` digits that agrees with ``z``), or, when it cannot
+    (a multiple or very ill-conditioned root), only the convergence criterion holds: the last
+    Newton step was below ``10^{-dps-3} max(1, |z|)`` and a refinement at ``dps + 20``
+    digits agrees with ``z`` to ``tol``.  The radius, or ``None`` in the second case, is
+    returned by the private ``pinsym.spectrum.highprec._refine_ball``.  Without
+    python-flint only a step below ``10^{-dps-3} max(1, |z|)`` is checked.
 
     Parameters
     ----------
@@ -227,10 +241,18 @@ def refine(net, root, dps=50, *, maxit=50):
         Starting value, e.g. from :func:`dominant_root`.
     dps : int
         Decimal digits wanted.
+    maxit : int
+        Newton steps allowed.
 
     Returns
     -------
     mpmath.mpc
+
+    Raises
+    ------
+    ConvergenceError
+        If Newton does not reach ``dps`` digits in ``maxit`` steps, or (python-flint,
+        uncertified root) the refinement at ``dps + 20`` digits disagrees.
 
     >>> import mpmath as mp
     >>> from pinsym.model import PinnedNetwork
