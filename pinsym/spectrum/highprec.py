@@ -16,7 +16,8 @@ nonsingular at ``(v, lam)`` exactly when ``lam`` is an algebraically simple root
 multiplicity one and ``w^H Delta'(lam) v != 0``).
 
 *Newton steps in mixed precision.*  ``F`` is evaluated in ball arithmetic at ``dps + 10``
-digits (``O(nnz(A) + n)`` operations and one sparse product ``A v``); the correction is
+digits (``O(n)`` ball operations and one product ``A v`` with ``A`` an acb_mat holding the
+nonzeros); the correction is
 ``R F`` with ``R`` the double-precision inverse of ``J`` at the start (simplified Newton: each
 step gains about ``16 - log10 cond(J)`` digits, so a few steps reach ``dps + 10`` digits, at
 ``O(n^2)`` double-precision work each plus the one ``O(n^3)`` inversion).  The start is the
@@ -37,17 +38,26 @@ inner products of length ``m`` in any summation order, ``gamma_m = m u / (1 - m 
 
     beta >= max_{S} ||I - R S||_inf,      a >= ||R F(v~, lam~)||_inf
 
-are formed.  If ``beta < 1`` and ``r = 1.001 a / (1 - beta) <= rho``, the Krawczyk operator maps
-the polydisc of radius ``r`` into its interior, so (Krawczyk; Moore, Kearfott & Cloud,
-*Introduction to interval analysis*, SIAM 2009, Thm. 8.2, whose proof holds verbatim for
-complex balls) ``F`` has exactly one zero ``(v*, lam*)`` in it and ``J(v*, lam*)`` is
-nonsingular.  Proved: *there is an algebraically simple characteristic root ``lam*`` with
-``|lam* - lam~| <= r``*.  ``rho = 2^e <= 10^-dps max(1, |lam~|)``, so a certificate always
-means ``dps`` correct significant digits (in the sense ``|error| <= 10^-dps max(1, |lam|)``);
-the radius returned is ``r`` itself, usually far smaller.  The rigour rests on IEEE double
-arithmetic with rounding to nearest in numpy/BLAS/scipy products (no Strassen-type products)
-and on Arb's ball arithmetic; the entries of ``k``, ``A``, ``d``, ``c`` and the delays are
-the exact binary numbers they are.
+are formed.  If ``beta < 1`` and ``r = 1.001 a / (1 - beta) <= rho``, then on the polydisc
+``X_r`` of radius ``r`` the map ``h(x) = x - R F(x) = x~ - R F(x~) + (I - R S)(x - x~)`` (``S``
+the slope from ``x~`` to ``x``) satisfies ``||h(x) - x~||_inf <= a + beta r < r``: ``h`` maps
+``X_r`` into itself (a fixed point exists, by Brouwer) and is a contraction there (the slope
+between any two points of ``X_r`` is also enclosed by ``S``), and ``R`` is nonsingular
+(``||I - R S|| < 1``).  So ``F`` has exactly one zero ``(v*, lam*)`` in ``X_r``, and
+``J(v*, lam*)``, a member of the enclosure, is nonsingular (the Krawczyk test: R. Krawczyk,
+Computing 4 (1969) 187-201; R. E. Moore, SIAM J. Numer. Anal. 14 (1977) 611-615).  Proved:
+*there is an algebraically simple characteristic root ``lam*`` with ``|lam* - lam~| <= r``*.
+``rho = 2^e <= 10^-dps max(1, |lam~|)``, so a certificate always means ``dps`` correct
+significant digits (in the sense ``|error| <= 10^-dps max(1, |lam|)``); the radius returned is
+``r`` itself, usually near ``10^{-dps-10}``.  The rigour rests on IEEE double arithmetic with
+rounding to nearest in numpy/BLAS/scipy products (no Strassen-type products) and on Arb's
+ball arithmetic; the entries of ``k``, ``A``, ``d``, ``c`` and the delays are the exact binary
+numbers they are.  At a multiple root ``J`` is singular and the test fails, as it must (see
+:func:`_refine_ball` for what is then returned).
+
+Cost: one dense ``(n + 1) x (n + 1)`` double inverse (``O(n^3)``, ``16 (n + 1)^2`` bytes) and
+one product of it with the sparse slope matrix (``O(n nnz(A))``); the multiprecision work is
+``O(n^2)`` per step (the product ``A v`` with an acb_mat).  About a second at n = 1000.
 
 =============================  ===================================================================
 :func:`_refine_ball`           the refined root and a certified radius (or ``None``)
