@@ -91,7 +91,7 @@ try:  # pragma: no cover - the import either works or does not
 except ImportError:  # pragma: no cover
     _flint_module = None
 
-__all__ = ["_FLINT", "_refine_ball", "_digits"]
+__all__ = ["_FLINT", "_digits", "_refine_ball"]
 
 #: the python-flint module, or ``None`` (then :func:`~pinsym.spectrum.polish._refine_mp` runs
 #: its mpmath loop); tests set it to ``None`` to exercise that loop
