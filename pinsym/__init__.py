@@ -14,8 +14,9 @@ True
 from .errors import (AssumptionError, ConvergenceError, HypothesisViolation, LaplacianError,
                      ParameterError, PinnedSetError, PinsymError)
 from .model import PinnedNetwork
-from .spectrum import (Root, characteristic_matrix, count_roots_right_of, dominant_root, is_stable,
-                       refine, rightmost_roots, root_bound)
+from ._run import BudgetExceeded
+from .spectrum import (CertificateTooCostly, CertificateWarning, Root, characteristic_matrix,
+                       count_roots_right_of, dominant_root, is_stable, refine, rightmost_roots, root_bound)
 from .criteria import (SinglePinBound, SinglePinCurve, gershgorin_delay_bound, lambert_w_roots, large_c_limit,
                        single_pin_delay_bound, single_pin_delay_curve, single_pin_modal_weights,
                        small_c_coefficients, small_c_estimate, small_c_slope, tau_p_star)
@@ -41,5 +42,5 @@ __all__ = [
     "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary",
     "connected_gnp", "pin_every", "pin_random",
     "PinsymError", "ParameterError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
-    "AssumptionError", "ConvergenceError",
+    "AssumptionError", "ConvergenceError", "CertificateTooCostly", "CertificateWarning", "BudgetExceeded",
 ]

@@ -48,6 +48,8 @@ def _build_parser():
     a.add_argument("--tau-p", type=float, default=0.0, help="pinning delay (default 0)")
     a.add_argument("--k", type=int, default=6, help="number of rightmost roots to print (default 6)")
     a.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    a.add_argument("--max-seconds", type=float, default=None,
+                   help="budget of each computation; when it runs out the verdict says it is not certified")
     r = sub.add_parser("reproduce", help="execute the notebooks, regenerate figures/ and print the table "
                                          "quantity | paper | this run")
     r.add_argument("--only", action="append", default=None, metavar="STEM", help="run only this notebook stem")
@@ -132,22 +134,37 @@ def _maybe_int(t):
 def _analyze(args):
     import warnings
 
+    from ._delta import CharacteristicMatrix
+    from ._run import BudgetExceeded
     from .model import PinnedNetwork
-    from .spectrum import VERIFY_MAX_N, CertificateWarning, count_roots_right_of, rightmost_roots
+    from .spectrum import CertificateTooCostly, CertificateWarning, count_roots_right_of, rightmost_roots
 
     G = _load_graph(args.graph, args.directed, args.weight)
     pinned = _parse_pinned(args.pinned, G)
     net = PinnedNetwork.from_graph(G, pinned=pinned, c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
                                    weight=args.weight or None)
+    progress = sys.stderr.isatty()
+    budget = {"max_seconds": args.max_seconds, "progress": progress}
     t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", CertificateWarning)
-        roots = rightmost_roots(net, args.k)
-    certified = net.n <= VERIFY_MAX_N and not any(issubclass(w.category, CertificateWarning) for w in caught)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CertificateWarning)  # each root says whether it is certified
+        roots = rightmost_roots(net, args.k, **budget)
     dom = max(roots[:2], key=lambda r: (r.value.real, r.value.imag))
+    zero = CharacteristicMatrix.from_network(net).zero_root_multiplicity()
     tol = 1e-9 * max(1.0, abs(dom.value))
-    n_rhp = 0 if dom.value.real < -tol else count_roots_right_of(net, -tol)
-    certified = certified or dom.value.real >= -tol  # a positive count is itself certified
+    why_not = None
+    try:
+        if zero:  # lam = 0 is a root for every delay; count the ones right of the axis around it
+            n_rhp = zero + count_roots_right_of(net, 0.0, **budget)
+        elif dom.value.real >= -tol:
+            n_rhp = count_roots_right_of(net, -tol, **budget)
+        else:
+            n_rhp = count_roots_right_of(net, 0.0, **budget)
+        certified = True
+    except (CertificateTooCostly, BudgetExceeded) as exc:
+        n_rhp = sum(r.multiplicity for r in roots if r.value.real >= -tol)
+        certified = n_rhp > 0  # a root found right of the axis is itself the evidence
+        why_not = str(exc)
     elapsed = time.perf_counter() - t0
     bad = net.unpinned_source_components()
     stable = n_rhp == 0
@@ -155,28 +172,33 @@ def _analyze(args):
         "graph": args.graph, "n": net.n, "directed": G.is_directed(), "pinned": [str(p) for p in pinned],
         "c": net.c, "tau_r": net.tau_r, "tau_p": net.tau_p,
         "roots": [{"re": r.value.real, "im": r.value.imag, "multiplicity": r.multiplicity,
-                   "residual": r.residual} for r in roots],
-        "stable": stable, "certified": certified, "roots_in_closed_rhp": n_rhp,
+                   "residual": r.residual, "certified": r.certified} for r in roots],
+        "stable": stable, "certified": certified, "roots_in_closed_rhp": n_rhp, "zero_root_multiplicity": zero,
         "hypothesis_H": not bad, "unpinned_source_components": bad, "seconds": round(elapsed, 3),
     }
+    if why_not:
+        result["not_certified_because"] = why_not
     if args.json:
         print(json.dumps(result))
         return 0
     kind = "directed" if G.is_directed() else "undirected"
     print(f"network: {args.graph} (n = {net.n}, {kind}), pinned {[p for p in pinned]}, c = {net.c:g}, "
           f"tau_r = {net.tau_r:g}, tau_p = {net.tau_p:g}")
-    print(f"{'#':>3}  {'Re lambda':>22}  {'Im lambda':>22}  {'mult':>4}  {'residual':>9}")
+    print(f"{'#':>3}  {'Re lambda':>22}  {'Im lambda':>22}  {'mult':>4}  {'residual':>9}  certified")
     for i, r in enumerate(roots, 1):
-        print(f"{i:>3}  {r.value.real:>22.15g}  {r.value.imag:>22.15g}  {r.multiplicity:>4}  {r.residual:>9.1e}")
+        print(f"{i:>3}  {r.value.real:>22.15g}  {r.value.imag:>22.15g}  {r.multiplicity:>4}  "
+              f"{r.residual:>9.1e}  {'yes' if r.certified else 'no'}")
     print(f"roots in the closed right half-plane: {n_rhp}")
     print("hypothesis (H): " + ("holds" if not bad else f"fails, unpinned source components {bad}"))
-    if stable and certified:
+    if zero:
+        verdict = (f"not stable: lam = 0 is an exact root of multiplicity {zero} "
+                   f"({'c = 0' if net.c == 0 else 'hypothesis (H) fails'}), {n_rhp - zero} root(s) with Re > 0")
+    elif stable and certified:
         verdict = "stable (certified: no root with Re >= 0)"
     elif stable:
-        verdict = (f"stable as far as the search sees (not certified: n = {net.n} > {VERIFY_MAX_N} or the "
-                   f"root count was out of reach; use pinsym.dominant_root(net, verify=True))")
+        verdict = f"stable as far as the search sees (not certified: {why_not})"
     else:
-        verdict = f"unstable ({n_rhp} root(s) with Re >= 0)"
+        verdict = f"unstable ({n_rhp} root(s) with Re >= 0{'' if certified else ', not certified'})"
     print("verdict: " + verdict)
     return 0
 

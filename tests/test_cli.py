@@ -34,19 +34,43 @@ def test_analyze_json_matches_lambert_w(capsys):
     assert res["certified"] is True
 
 
-def test_analyze_says_when_the_verdict_is_not_certified(capsys):
-    # above VERIFY_MAX_N nodes the roots come from the search alone: the verdict must say so
+def test_analyze_certifies_the_verdict_of_a_large_network(capsys):
+    # above VERIFY_MAX_N nodes the roots come from the search alone, but the verdict rests on the
+    # count right of 0 (the cheapest certificate): the dominant root is listed as not certified
     from pinsym.spectrum import VERIFY_MAX_N
 
     n = VERIFY_MAX_N + 100
     argv = ["analyze", "--graph", f"ring:{n}", "--pinned", f"0,{n // 2}", "--c", "1", "--tau-r", "0.1",
-            "--tau-p", "0.2", "--k", "1"]
+            "--tau-p", "0.2", "--k", "1", "--json"]
     code, out, err = run(argv, capsys)
     assert code == 0, err
-    assert "verdict: stable as far as the search sees (not certified" in out
+    res = json.loads(out)
+    assert res["stable"] is True and res["certified"] is True
+    assert res["roots"][0]["certified"] is False
+
+
+def test_analyze_says_when_the_verdict_is_not_certified(capsys, monkeypatch):
+    import pinsym.spectrum as spectrum
+
+    def too_costly(*args, **kwargs):
+        raise spectrum.CertificateTooCostly("count_roots_right_of: the contour would need 1e9 samples")
+
+    monkeypatch.setattr(spectrum, "count_roots_right_of", too_costly)
+    argv = ["analyze", "--graph", "ring:10", "--pinned", "0", "--c", "1", "--tau-p", "0.2", "--k", "2"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    assert "verdict: stable as far as the search sees (not certified: count_roots_right_of: the contour" in out
     code, out, err = run(argv + ["--json"], capsys)
     res = json.loads(out)
-    assert res["stable"] is True and res["certified"] is False
+    assert res["stable"] is True and res["certified"] is False and "1e9 samples" in res["not_certified_because"]
+
+
+def test_analyze_budget_runs_out_with_a_one_line_error(capsys):
+    argv = ["analyze", "--graph", "star:5", "--pinned", "0", "--c", "1.5", "--tau-r", "5", "--tau-p", "30",
+            "--max-seconds", "1e-9"]
+    code, out, err = run(argv, capsys)
+    assert code == 2 and err.startswith("pinsym: error: rightmost_roots: max_seconds = 1e-09 reached")
+    assert "Traceback" not in err
 
 
 def test_analyze_text_unstable(capsys):

@@ -7,8 +7,8 @@ and ``__import__("pinsym...")`` with a literal name.
 
 * The library (every module but the top layer: ``pinsym/paper/*``, ``reproduce``, ``cli``, the
   ``sweeps`` shim and ``pinsym/__init__``) never imports the top layer.
-* The foundation (``_env``, ``errors``, ``_validate``) imports no other pinsym module, except
-  that ``_validate`` raises the errors of ``errors`` (``from .errors import ParameterError``).
+* The foundation (``_env``, ``errors``, ``_validate``, ``_run``) imports no other pinsym module,
+  except that ``_validate`` and ``_run`` raise the errors of ``errors``.
 * ``plotting`` takes results and imports no engine module: only the foundation.
 
 A violation is reported as ``path:line: what it imports (the rule)``.  The rule checker is
@@ -26,9 +26,10 @@ PACKAGE = Path(pinsym.__file__).resolve().parent
 #: The top layer: may import anything; the library never imports it.
 TOP = ("pinsym.paper", "pinsym.reproduce", "pinsym.cli", "pinsym.sweeps")
 #: Modules importable by every layer, which themselves import no pinsym module but errors.
-FOUNDATION = ("pinsym._env", "pinsym.errors", "pinsym._validate")
+FOUNDATION = ("pinsym._env", "pinsym.errors", "pinsym._validate", "pinsym._run")
 #: What a foundation module may import: itself, and the errors it raises.
-FOUNDATION_MAY_IMPORT = {"pinsym._env": (), "pinsym.errors": (), "pinsym._validate": ("pinsym.errors",)}
+FOUNDATION_MAY_IMPORT = {"pinsym._env": (), "pinsym.errors": (), "pinsym._validate": ("pinsym.errors",),
+                         "pinsym._run": ("pinsym.errors",)}
 #: Exempt from the library rule (besides TOP): the package's public namespace.
 NAMESPACE = ("pinsym",)
 
