@@ -212,3 +212,29 @@ def test_roots_say_whether_they_are_certified():
     assert complex(default[0]) == default[0].value
     # the delay-free spectrum is complete: every eigenvalue is certified
     assert all(r.certified for r in ps.rightmost_roots(net.replace(tau_r=0.0, tau_p=0.0), 3))
+
+
+# ---------------------------------------------------------------------------- multiplicity
+def test_star_with_pinned_leaves_has_a_root_of_multiplicity_n_minus_2():
+    # 60 leaves pinned, tau = (0.2, 1): the modes that vanish on the hub and sum to zero on the
+    # leaves satisfy lam + 1 + e^{-lam} = 0 (59 independent ones), lam = -1 + W_k(-e); the
+    # dominant root is W_0's, with multiplicity 59.  Relative 1e-12.  (This case took minutes:
+    # each Arnoldi run saw only 5 of the 59 copies and the certificate retried.)
+    net = ps.PinnedNetwork.from_graph(nx.star_graph(60), pinned=list(range(1, 61)), c=1.0, tau_r=0.2, tau_p=1.0)
+    r = ps.dominant_root(net, max_seconds=120)
+    ref = -1 + complex(lambertw(-np.e, 0))
+    assert abs(r.value - ref) < 1e-12 * abs(ref)
+    assert r.multiplicity == 59 and r.certified
+
+
+def test_complete_graph_multiplicity_against_the_closed_form():
+    # K_20 with nodes 0, 1 pinned: the 17 modes that vanish on {0, 1} and sum to zero elsewhere
+    # have A v = -v, so lam + 19 + e^{-lam tau_r} = 0: lam = -19 + W_0(-tau_r e^{19 tau_r}) / tau_r,
+    # multiplicity 17; certified with the 19 roots right of it.  Relative 1e-12.
+    net = ps.PinnedNetwork.from_graph(nx.complete_graph(20), pinned=[0, 1], c=1.0, tau_r=0.05, tau_p=0.2)
+    roots = ps.rightmost_roots(net, 20, verify=True, max_seconds=120)
+    ref = -19 + complex(lambertw(-0.05 * np.exp(0.95), 0)) / 0.05
+    hit = [r for r in roots if abs(r.value - ref) < 1e-12 * abs(ref)]
+    assert len(hit) == 1 and hit[0].multiplicity == 17 and hit[0].certified
+    assert sum(r.multiplicity for r in roots) == 30
+    assert ps.count_roots_right_of(net, ref.real - 0.1) == 30

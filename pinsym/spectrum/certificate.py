@@ -51,7 +51,11 @@ VERIFY_MAX_N = 2000
 
 #: networks of at most this many nodes sample the contour in stacked batches
 #: (:func:`_batched_sampler`): one LAPACK call per chunk of points instead of one per point
-BATCH_MAX_N = 48
+#: (a 60-leaf star: 0.9 s against 3.0 s; at n = 200 the two are even)
+BATCH_MAX_N = 128
+
+#: networks of at most this many nodes prefer the batched generic count to the low-rank one
+LOWRANK_MIN_N = 48
 
 
 class Certificate:
@@ -66,7 +70,7 @@ class Certificate:
     lowrank_applies : bool
         Whether ``"auto"`` counts use the low-rank determinant lemma (:class:`_LowRank`), whose
         factorisation is built on the first such count and kept for the later ones (networks of
-        more than :data:`BATCH_MAX_N` nodes where it applies).
+        more than :data:`LOWRANK_MIN_N` nodes where it applies).
     """
 
     def __init__(self, prob):
@@ -74,7 +78,7 @@ class Certificate:
         # small networks count faster with the batched generic sampler (stacked n x n LAPACK
         # calls) than with the low-rank secular function, whose b-zeros and per-point m x m work
         # dominate when the box is tall (a 10-ring with tau = 10 right of -0.5: 5 s against minutes)
-        self.lowrank_applies = bool(_LowRank.applies(prob)) and prob.n > BATCH_MAX_N
+        self.lowrank_applies = bool(_LowRank.applies(prob)) and prob.n > LOWRANK_MIN_N
         self._lowrank = None
 
     def lowrank(self):

@@ -43,7 +43,11 @@ from .collocation import Collocation
 from .polish import _RII_MIN_N, _polish, _polish_rii
 from .results import CertificateTooCostly, CertificateWarning, Root
 
-__all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns"]
+__all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N"]
+
+#: up to this size the multiplicity of a root found more than once is checked against the
+#: number of singular values of ``Delta(lam)`` at the rounding level (one dense SVD)
+GEOMETRIC_MAX_N = 600
 
 
 @dataclass(frozen=True)
@@ -128,7 +132,7 @@ class _ArnoldiRuns:
     def _run(self, coll, sigma, nev):
         apply, S = coll.shift_invert(sigma)
         size = coll.size
-        if size <= max(3 * nev, 200):
+        if size <= max(3 * nev, 200) or (size <= 1500 and nev >= 30):
             # small: dense eigen-decomposition of the collocation matrix
             M = coll.dense_matrix()
             ev, V = np.linalg.eig(M)
@@ -276,13 +280,37 @@ class _Search:
         runs = [self.runs.get(coll, s, nev) for s in shifts]
         groups = self._groups(runs)
         polished, estimates, below = self._polish_groups(groups, k, [run.factor for run in runs])
-        roots = _cluster(polished, self.scale)
+        roots = self._multiplicities(_cluster(polished, self.scale), k)
         # convergence test: polished roots agree with their collocation estimates
         converged = bool(roots) and all(
             abs(lam - est) <= 1e-6 * self.scale * max(1.0, abs(lam) / self.scale)
             for lam, _r, _i, _m, est, _e in polished[: max(k, 1)])
         discs = tuple((complex(s), run.radius) for s, run in zip(shifts, runs))
         return Exploration(tuple(roots), converged, discs, tuple(estimates), tuple(below), coll, nev)
+
+    def _multiplicities(self, roots, k):
+        """The multiplicities of the first roots raised to their geometric multiplicity where an
+        Arnoldi run may have seen only some copies: a run returns ``nev`` eigenvalues, so a root of
+        multiplicity 59 (the leaves of a star) shows as 5 of the 8.  For ``n <= GEOMETRIC_MAX_N``
+        and roots found more than once, the singular values of ``Delta(lam)`` below ``1e-10`` of
+        the largest count the independent null vectors (a semisimple root: all its copies; a
+        Jordan chain keeps the larger count of the runs)."""
+        p = self.prob
+        if p.n > GEOMETRIC_MAX_N:
+            return roots
+        out, total = [], 0
+        for r in roots:
+            if total < k + 2 and r.multiplicity >= 2 and r.value.imag >= 0:
+                sv = np.linalg.svd(p.matrix(r.value).toarray() if p.sparse else p.matrix(r.value),
+                                   compute_uv=False)
+                g = int(np.count_nonzero(sv <= 1e-10 * max(sv[0], self.scale)))
+                if g > r.multiplicity:
+                    r = replace(r, multiplicity=g)
+            elif r.value.imag < 0 and out and out[-1].value == r.value.conjugate():
+                r = replace(r, multiplicity=out[-1].multiplicity)
+            out.append(r)
+            total += r.multiplicity
+        return out
 
     def _groups(self, runs):
         """The collocation eigenvalues of the runs (``Im >= 0``), rightmost first, grouped when
