@@ -172,3 +172,12 @@ def test_digits():
     assert _digits(mp.mpc(250), mp.mpf("2.4e-38")) == 40
     assert _digits(mp.mpc(0.1), mp.mpf("3e-31")) == 30
     assert _digits(mp.mpc(1), None) is None
+
+
+def test_public_enclosure_contains_the_closed_form():
+    # refine(..., enclosure=True) returns the proved radius; W_0(-1) at 60 digits is inside it
+    net = ps.PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
+    with mp.workdps(60):
+        z, r = ps.refine(net, ps.dominant_root(net), dps=30, enclosure=True)
+        assert r is not None and r <= mp.mpf(10) ** -30
+        assert abs(z - mp.lambertw(-1)) <= r

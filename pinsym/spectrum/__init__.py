@@ -302,7 +302,7 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
         return search.certificate.count(0.0, known=roots).count == 0
 
 
-def refine(net, root, dps=50, *, maxit=50):
+def refine(net, root, dps=50, *, maxit=50, enclosure=False):
     """Refine a root to ``dps`` significant digits.
 
     The working precision is ``dps + 10`` digits; the entries of ``L``, ``c`` and the delays
@@ -321,8 +321,8 @@ def refine(net, root, dps=50, *, maxit=50):
     (a multiple or very ill-conditioned root), only the convergence criterion holds: the last
     Newton step was below ``10^{-dps-3} max(1, |z|)`` and a refinement at ``dps + 20``
     digits agrees with ``z`` to ``tol``.  The radius, or ``None`` in the second case, is
-    returned by the private ``pinsym.spectrum.highprec._refine_ball``.  Without
-    python-flint only a step below ``10^{-dps-3} max(1, |z|)`` is checked.
+    returned with ``enclosure=True``.  Without python-flint only a step below
+    ``10^{-dps-3} max(1, |z|)`` is checked (radius ``None``).
 
     Parameters
     ----------
@@ -333,10 +333,13 @@ def refine(net, root, dps=50, *, maxit=50):
         Decimal digits wanted.
     maxit : int
         Newton steps allowed.
+    enclosure : bool
+        Return ``(z, radius)``: a proved radius (``mpmath.mpf``) of a disc around ``z`` that holds
+        a simple root, or ``None`` when the root could not be certified.
 
     Returns
     -------
-    mpmath.mpc
+    mpmath.mpc, or (mpmath.mpc, mpmath.mpf or None)
 
     Raises
     ------
@@ -354,7 +357,7 @@ def refine(net, root, dps=50, *, maxit=50):
     """
     dps = _v.dps(dps, minimum=5)
     lam0 = root.value if isinstance(root, Root) else _v.complex_number("root", root)
-    return _refine_mp(_kit(net), lam0, dps, maxit)
+    return _refine_mp(_kit(net), lam0, dps, maxit, enclosure=bool(enclosure))
 
 
 def _kit(net):

@@ -181,8 +181,9 @@ def _polish_rii(prob, lam, v, F, maxit=60):
     return _polished(prob, lam, v, w, it, converged)
 
 
-def _refine_mp(prob, lam0, dps, maxit):
-    """Refine the root near ``lam0`` to ``dps`` digits; returns an ``mpmath.mpc``.
+def _refine_mp(prob, lam0, dps, maxit, enclosure=False):
+    """Refine the root near ``lam0`` to ``dps`` digits; returns an ``mpmath.mpc`` (with
+    ``enclosure``, the pair ``(value, radius)``, the radius ``None`` when not certified).
 
     With python-flint importable (``highprec._FLINT`` not ``None``): the mixed-precision
     Newton of :func:`~pinsym.spectrum.highprec._refine_ball`, whose value is certified by a
@@ -192,8 +193,10 @@ def _refine_mp(prob, lam0, dps, maxit):
     from . import highprec
 
     if highprec._FLINT is not None:
-        return highprec._refine_ball(prob, lam0, dps, maxit)[0]
-    return _refine_mpmath(prob, lam0, dps, maxit)
+        out = highprec._refine_ball(prob, lam0, dps, maxit)
+        return out if enclosure else out[0]
+    z = _refine_mpmath(prob, lam0, dps, maxit)
+    return (z, None) if enclosure else z
 
 
 def _refine_mpmath(prob, lam0, dps, maxit):
