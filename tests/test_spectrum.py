@@ -342,12 +342,9 @@ def test_bad_alpha():
             ps.count_roots_right_of(net, a)
 
 
-def test_bad_dps_and_root():
+def test_bad_lam():
+    # refine's bad dps and root: tests/test_refine.py::test_bad_dps_and_root
     net = ps.PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=1.0)
-    with pytest.raises(ps.ParameterError, match="dps"):
-        ps.refine(net, -0.3 + 1.3j, dps=2)
-    with pytest.raises(ps.ParameterError, match="root"):
-        ps.refine(net, "abc")
     with pytest.raises(ps.ParameterError, match="lam"):
         ps.characteristic_matrix(net, complex("nan"))
 
