@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import warnings
 
-from . import _march, _sweep
+from . import _march, _run, _sweep
 from . import _validate as _v
 from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, PARAMETERS, VERIFY_DELTA, Crossing,
                         DelayMargin, check_net, check_parameter, kit_of, newton)
@@ -73,7 +73,7 @@ METHODS = ("auto", "march", "sweep")
 AUTO_METHOD = "march"
 
 
-def delay_margin(net, parameter="tau_p", method="auto", **options):
+def delay_margin(net, parameter="tau_p", method="auto", *, max_seconds=None, progress=False, **options):
     """The exact delay margin: the smallest delay at which ``net`` stops being asymptotically stable.
 
     The delay ``parameter`` (``tau_p`` by default, or ``tau_r``) varies from 0; the other
@@ -90,6 +90,11 @@ def delay_margin(net, parameter="tau_p", method="auto", **options):
         can occur, then confirm the first crossing by root counts.  ``"auto"`` (default) is
         ``"march"`` (:data:`AUTO_METHOD`), which handles every network the sweep does and also
         reports networks unstable at zero delay or stable up to ``upper``.
+    max_seconds : float or None
+        Time budget of the whole computation (every root count and Newton step in it); when it
+        runs out, :class:`~pinsym._run.BudgetExceeded` says where it stopped.
+    progress : bool
+        Show a progress bar (factorisations of ``Delta``) on stderr.
     **options
         For ``"march"``:
 
@@ -195,9 +200,10 @@ def delay_margin(net, parameter="tau_p", method="auto", **options):
         if name not in allowed:
             raise ParameterError(f"{name}: not an option of method={method!r} (its options: "
                                  f"{', '.join(allowed)})")
-    if method == "march":
-        return _march.march_margin(net, parameter, **options)
-    return _sweep.sweep_margin(net, parameter, **options)
+    with _run.engine_call("delay_margin", net.n, max_seconds=max_seconds, progress=progress):
+        if method == "march":
+            return _march.march_margin(net, parameter, **options)
+        return _sweep.sweep_margin(net, parameter, **options)
 
 
 def solve_crossing(net, omega, tau, parameter="tau_p", *, v=None, w=None, maxit=NEWTON_MAXIT):

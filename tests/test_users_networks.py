@@ -238,3 +238,13 @@ def test_complete_graph_multiplicity_against_the_closed_form():
     assert len(hit) == 1 and hit[0].multiplicity == 17 and hit[0].certified
     assert sum(r.multiplicity for r in roots) == 30
     assert ps.count_roots_right_of(net, ref.real - 0.1) == 30
+
+
+def test_delay_margin_honours_a_time_budget():
+    # a margin at a long delay (the karate club with tau_p* ~ 32) took minutes: a budget stops it
+    # with a named error; the same call without one is tested in test_margins
+    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(12), pinned=[0], c=1.0, tau_r=0.1)
+    with pytest.raises(ps.BudgetExceeded, match="delay_margin: max_seconds"):
+        ps.delay_margin(net, max_seconds=1e-9)
+    with pytest.raises(ps.ParameterError, match="max_evaluations"):
+        ps.delay_margin(net, method="sweep", max_evaluations=3)  # a march option, named
