@@ -18,7 +18,8 @@ that hangs is reported as such instead of stopping the benchmark.  Columns:
 * ``err``: ``|lam - refine(net, lam, dps=30)| / max(1, |lam|)`` of the certified root (up to
   n = 2000);
 * ``agree``: whether the search alone found the same dominant root (to 1e-8 relative);
-* ``base cert s`` / ``ratio``: the same measurement of the previous version, and new / base.
+* ``base cert s`` / ``ratio``: the same measurement of the previous version (without its
+  ``refine``), and new / base; "no answer" is a case that ran out of the time limit.
 """
 
 from __future__ import annotations
@@ -97,7 +98,7 @@ QUICK = ["er:200:3.4:30%", "er:200:10:2", "er:500:10:30%", "er:1000:3.4:30%", "s
 
 
 # ------------------------------------------------------------------------------ one case, in a worker
-def _measure(name):
+def _measure(name, with_refine=True):
     import numpy as np
 
     import pinsym as ps
@@ -119,7 +120,7 @@ def _measure(name):
     s = ps.dominant_root(net, verify=False)
     out["search_s"] = time.perf_counter() - t
     out["agree"] = bool(abs(s.value - r.value) <= 1e-8 * max(1.0, abs(r.value)))
-    if net.n <= 2000:
+    if with_refine and net.n <= 2000:
         import mpmath as mp
 
         with mp.workdps(30):
@@ -128,12 +129,13 @@ def _measure(name):
     return out
 
 
-def _run_case(name, pythonpath, timeout):
+def _run_case(name, pythonpath, timeout, with_refine=True):
     env = dict(os.environ)
     env["PYTHONPATH"] = str(pythonpath)
     t = time.perf_counter()
     try:
-        p = subprocess.run([sys.executable, __file__, "--worker", name], env=env, capture_output=True,
+        cmd = [sys.executable, __file__, "--worker", name] + ([] if with_refine else ["--no-refine"])
+        p = subprocess.run(cmd, env=env, capture_output=True,
                            text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"error": f"no answer in {timeout:g} s"}
@@ -154,9 +156,10 @@ def main(argv=None):
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--no-refine", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
-        print(json.dumps(_measure(args.worker)))
+        print(json.dumps(_measure(args.worker, with_refine=not args.no_refine)))
         return 0
     cases = args.only or (QUICK if args.quick else CASES)
     head = (f"{'case':<18} {'n':>5} {'deg':>5} {'cert s':>8} {'cert':>5} {'stable':>6} {'search s':>8} "
@@ -175,7 +178,8 @@ def main(argv=None):
                    f"{new['search_s']:>8.2f} {'yes' if new['agree'] else 'NO':>5} "
                    f"{_fmt(new.get('err', '-'), '8.1e'):>8}")
         if args.baseline:
-            old = _run_case(name, args.baseline.resolve(), args.timeout)
+            # the previous version's refine is not timed: before python-flint it took minutes
+            old = _run_case(name, args.baseline.resolve(), args.timeout, with_refine=False)
             if "error" in old:
                 row += f" {old['error'][:40]}"
             else:
