@@ -347,9 +347,9 @@ class CharacteristicMatrix:
         if getattr(self, "_zero_mult", None) is not None:
             return self._zero_mult
         A = self.A
-        absA = abs(A)
         rows = np.asarray(A.sum(axis=1)).ravel()
-        laplacian = (float(absA.min()) >= 0 if not sp.issparse(A) else (A.data >= 0).all()) and \
+        nonnegative = bool((A.data >= 0).all()) if sp.issparse(A) else bool(np.all(A >= 0))
+        laplacian = nonnegative and \
             np.allclose(rows, self.k, rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(self.k), initial=0))))
         if not laplacian:
             self._zero_mult = int(LU(self.matrix(0.0)).singular) if self.n <= 5000 else 0
