@@ -11,10 +11,12 @@ Each case runs in its own process with a time limit (``--timeout``, default 120 
 that hangs is reported as such instead of stopping the benchmark.  Columns:
 
 * ``cert s``: ``dominant_root(net)`` (certified next to the root where ``n <= VERIFY_MAX_N``)
-  followed by ``is_stable(net)`` (certified by the count right of 0), in seconds;
+  followed by ``is_stable(net)`` (certified by the count right of 0, or read off the region
+  the first call certified), in seconds;
 * ``cert``: whether the dominant root came back certified (``Root.certified``; for the
   previous version, whether no ``CertificateWarning`` was raised and ``n <= VERIFY_MAX_N``);
-* ``search s``: ``dominant_root(net, verify=False)``;
+* ``search s``: ``dominant_root(net, verify=False)``, from scratch (the results kept between
+  calls are forgotten first);
 * ``err``: ``|lam - refine(net, lam, dps=30)| / max(1, |lam|)`` of the certified root (up to
   n = 2000);
 * ``agree``: whether the search alone found the same dominant root (to 1e-8 relative);
@@ -116,6 +118,7 @@ def _measure(name, with_refine=True):
     out["certified"] = bool(getattr(r, "certified", (not warned) and net.n <= ps.spectrum.VERIFY_MAX_N))
     out["stable"] = bool(stable)
     out["root"] = [r.value.real, r.value.imag]
+    getattr(ps.spectrum, "cache_clear", lambda: None)()  # the search from scratch, not the kept result
     t = time.perf_counter()
     s = ps.dominant_root(net, verify=False)
     out["search_s"] = time.perf_counter() - t

@@ -181,6 +181,27 @@ class CharacteristicMatrix:
         d = np.zeros(k.size) if d is None else d
         return cls(k, A, d, c, tau_r, tau_p)
 
+    def fingerprint(self):
+        """A digest of ``k``, ``A``, ``d``, ``c``, ``tau_r`` and ``tau_p``: equal for equal networks
+        (the key of the results kept between calls, :mod:`pinsym.spectrum.memo`).  The arrays
+        are hashed on every call (an in-place change of the network gives a new key)."""
+        import hashlib
+
+        h = hashlib.blake2b(digest_size=20)
+        h.update(np.array([self.n, self.c, self.tau_r, self.tau_p], dtype=float).tobytes())
+        h.update(np.ascontiguousarray(self.k).tobytes())
+        h.update(np.ascontiguousarray(self.d).tobytes())
+        A = self.A
+        if sp.issparse(A):
+            A = sp.csr_matrix(A)
+            A.sort_indices()
+            for part in (A.indptr, A.indices, A.data):
+                h.update(np.ascontiguousarray(part).tobytes())
+        else:
+            h.update(b"dense")
+            h.update(np.ascontiguousarray(A).tobytes())
+        return h.digest()
+
     def with_delays(self, tau_r=None, tau_p=None):
         """The same arrays at other delays (a shallow copy: nothing is recomputed)."""
         out = copy.copy(self)

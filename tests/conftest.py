@@ -20,3 +20,13 @@ def _restore_mpmath_precision():
 def _close_figures():
     yield
     plt.close("all")
+
+
+@pytest.fixture(autouse=True)
+def _fresh_memo():
+    """Each test computes its roots itself: the results kept between calls on the same network
+    (pinsym.spectrum.memo) are forgotten before it (tests of the memo itself say so)."""
+    from pinsym.spectrum import cache_clear
+
+    cache_clear()
+    yield

@@ -172,6 +172,7 @@ def test_progress_is_off_by_default_and_on_when_asked(capsys):
     net = ps.PinnedNetwork.from_graph(nx.cycle_graph(8), pinned=[0], c=1, tau_r=0.5, tau_p=1.0)
     ps.dominant_root(net)
     assert capsys.readouterr().err == ""
+    ps.spectrum.cache_clear()  # (a repeated call returns the kept result, with no work to show)
     ps.dominant_root(net, progress=True)
     assert "dominant_root" in capsys.readouterr().err
 
@@ -208,6 +209,10 @@ def test_roots_say_whether_they_are_certified():
     default = ps.rightmost_roots(net, 4)
     assert default[0].certified and not default[-1].certified  # verify=None: the dominant root
     assert all(r.certified for r in ps.rightmost_roots(net, 4, verify=True))
+    # verify=False computes no certificate; a result certified by an earlier call on the same
+    # network is kept and says so
+    assert all(r.certified for r in ps.rightmost_roots(net, 4, verify=False))
+    ps.spectrum.cache_clear()
     assert not any(r.certified for r in ps.rightmost_roots(net, 4, verify=False))
     assert complex(default[0]) == default[0].value
     # the delay-free spectrum is complete: every eigenvalue is certified

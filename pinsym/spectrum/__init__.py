@@ -44,7 +44,13 @@ backward error and root box) is the kit :class:`pinsym._delta.CharacteristicMatr
 :class:`CertificateWarning`            roots returned without certificate
 :class:`CertificateTooCostly`          the certificate's contour would need too many samples
 :class:`BudgetExceeded`                a call ran out of its ``max_seconds`` / ``max_evaluations``
+:func:`cache_clear`                    forget the results kept between calls
 =====================================  ============================================================
+
+Results are kept between calls on the same network (:mod:`~pinsym.spectrum.memo`, keyed by a
+digest of its arrays and parameters): ``is_stable(net)`` after a certified ``dominant_root(net)``
+reads the verdict off the certified region instead of counting again, and a repeated call
+returns at once.  :func:`cache_clear` forgets them (for timing a call from scratch).
 
 Modules: :mod:`~pinsym.spectrum.search` (the search, :class:`~pinsym.spectrum.search._Search`),
 :mod:`~pinsym.spectrum.collocation` (the collocated generator),
@@ -74,7 +80,9 @@ from .. import _run
 from .. import _validate as _v
 from .._delta import CharacteristicMatrix
 from .._run import BudgetExceeded
+from . import memo as _memo
 from .certificate import VERIFY_MAX_N, Certificate, _count_axis
+from .memo import cache_clear
 from .polish import _refine_mp
 from .results import CertificateTooCostly, CertificateWarning, Root
 from .search import _Search
@@ -93,6 +101,7 @@ __all__ = [
     "CertificateWarning",
     "CertificateTooCostly",
     "BudgetExceeded",
+    "cache_clear",
 ]
 
 
@@ -148,7 +157,8 @@ def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=
         wanted, the *dominant* root (the count right of a line just left of it), when
         ``net.n <= VERIFY_MAX_N``; if even that is out of reach, warn with
         :class:`CertificateWarning`.  ``False``: the collocation search alone (shift-invert
-        Arnoldi discs around the shifts), which can miss roots far up the imaginary axis.
+        Arnoldi discs around the shifts), which can miss roots far up the imaginary axis (a
+        result certified by an earlier call on the same network is returned as it was kept).
         Every :class:`Root` returned has ``certified`` set accordingly.
     max_seconds, max_evaluations : float or None
         Budget of the call (seconds; factorisations of ``Delta`` and contour samples); when it
@@ -177,10 +187,8 @@ def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=
         mode, scope = ("auto" if kit.n <= VERIFY_MAX_N else False), "dominant"
     else:
         mode, scope = ("strict" if verify else False), "all"
-    with _run.engine_call("rightmost_roots", kit.n, max_seconds=max_seconds,
-                          max_evaluations=max_evaluations, progress=progress):
-        return _Search(kit).rightmost(int(k), verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
-                                      scope=scope)
+    return _rightmost(kit, int(k), mode, scope, "rightmost_roots",
+                      dict(max_seconds=max_seconds, max_evaluations=max_evaluations, progress=progress))
 
 
 def dominant_root(net, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
@@ -202,10 +210,8 @@ def dominant_root(net, *, verify=None, max_seconds=None, max_evaluations=None, p
     """
     kit = _kit(net)
     mode = ("auto" if kit.n <= VERIFY_MAX_N else False) if verify is None else ("strict" if verify else False)
-    with _run.engine_call("dominant_root", kit.n, max_seconds=max_seconds,
-                          max_evaluations=max_evaluations, progress=progress):
-        roots = _Search(kit).rightmost(1, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
-                                      scope="dominant")
+    roots = _rightmost(kit, 1, mode, "dominant", "dominant_root",
+                       dict(max_seconds=max_seconds, max_evaluations=max_evaluations, progress=progress))
     return max(roots[:2], key=lambda r: (round(r.value.real, 12), r.value.imag))
 
 
@@ -250,9 +256,15 @@ def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=No
     """
     alpha = _v.real("alpha", alpha)
     kit = _kit(net)
+    memo = _memo.entry(kit)
+    known = memo.count_right_of(alpha, kit.scale()) if not kit.zero_root_multiplicity() else None
+    if known is not None:
+        return known
     with _run.engine_call("count_roots_right_of", kit.n, max_seconds=max_seconds,
                           max_evaluations=max_evaluations, progress=progress):
-        return _count_axis(Certificate(kit), alpha).count
+        count = _count_axis(Certificate(kit), alpha).count
+    memo.counts[alpha] = count
+    return count
 
 
 def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
@@ -286,12 +298,15 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
         If the budget runs out.
     """
     kit = _kit(net)
+    if kit.zero_root_multiplicity():
+        return False
+    memo = _memo.entry(kit)
+    known = memo.count_right_of(0.0, kit.scale())
+    if known is not None:  # a certified region reaches 0 (e.g. dominant_root was called first)
+        return known == 0
     with _run.engine_call("is_stable", kit.n, max_seconds=max_seconds,
                           max_evaluations=max_evaluations, progress=progress):
-        if kit.zero_root_multiplicity():
-            return False
-        search = _Search(kit)
-        roots = search.rightmost(1, verify=False, extra_discs=UNCERTIFIED_EXTRA_DISCS)
+        roots = _rightmost(kit, 1, False, "all", "is_stable", {})
         r = roots[0]
         if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
             return False
@@ -299,7 +314,9 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
             return True
         _run.stage("counting the roots right of 0")
         _run.note(dominant_root_uncertified=r.value)
-        return search.certificate.count(0.0, known=roots).count == 0
+        count = Certificate(kit).count(0.0, known=roots).count
+    memo.counts[0.0] = count
+    return count == 0
 
 
 def refine(net, root, dps=50, *, maxit=50, enclosure=False):
@@ -358,6 +375,24 @@ def refine(net, root, dps=50, *, maxit=50, enclosure=False):
     dps = _v.dps(dps, minimum=5)
     lam0 = root.value if isinstance(root, Root) else _v.complex_number("root", root)
     return _refine_mp(_kit(net), lam0, dps, maxit, enclosure=bool(enclosure))
+
+
+def _rightmost(kit, k, mode, scope, what, run):
+    """The search's ``k`` rightmost roots in ``mode`` and ``scope`` (see :func:`rightmost_roots`),
+    or the same request's result kept from an earlier call; a request without certificate is
+    also answered by a certified result of the same ``k``."""
+    memo = _memo.entry(kit)
+    key = (k, mode, scope, UNCERTIFIED_EXTRA_DISCS)
+    out = memo.results.get(key)
+    if out is None and not mode:
+        kept = [v for (kk, m, _s, _e), v in memo.results.items() if kk == k and m and v[0].certified]
+        out = max(kept, key=lambda v: sum(r.certified for r in v)) if kept else None
+    if out is None:
+        with _run.engine_call(what, kit.n, **run):
+            out = tuple(_Search(kit, memo).rightmost(k, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
+                                                     scope=scope))
+        memo.results[key] = out
+    return list(out)
 
 
 def _kit(net):

@@ -26,7 +26,14 @@ from ..errors import ConvergenceError
 from .lambert import _scalar_zeros
 from .winding import _inside
 
-__all__ = ["_DiagonalNormaliser", "_DelayFreeNormaliser", "_normaliser_zeros", "_choose_beta"]
+__all__ = ["_DiagonalNormaliser", "_DelayFreeNormaliser", "_normaliser_zeros", "_choose_beta", "EIGH_MAX_N"]
+
+#: symmetric networks of at most this many nodes evaluate the delay-free normaliser from one
+#: eigendecomposition ``L + cD = Q Lambda Q^T`` (``O(n^2)`` per point, no factorisation: an
+#: E-R network of 960 nodes, mean degree 3.4, counts in half the time of a sparse LU of ``N``
+#: per point); larger ones factorise ``N`` per point (``eigh`` is ``O(n^3)`` time and ``O(n^2)``
+#: memory once)
+EIGH_MAX_N = 2000
 
 
 class _DiagonalNormaliser:
@@ -100,7 +107,7 @@ class _DelayFreeNormaliser:
         scale = prob.scale()
         L = np.diag(prob.k) - prob.A_dense() + np.diag(prob.c * prob.d)
         sym = np.array_equal(L, L.T)
-        if sym and (not prob.sparse or prob.n <= 500):  # N = Q (lam + beta + Lambda) Q^T: O(n), O(n^2) per point
+        if sym and (not prob.sparse or prob.n <= EIGH_MAX_N):  # N = Q (lam + beta + Lambda) Q^T: O(n^2) per point
             ev, self._Q = np.linalg.eigh(L)
             ev = ev.astype(complex)
         elif sym:  # sparse storage: factorise N per point (cheap), eigenvalues only for the count
@@ -111,6 +118,7 @@ class _DelayFreeNormaliser:
         self.zero_count = _inside(-ev - self.beta, box)
         self.prob = prob
         self._ev = ev
+        self._qp_for = self._qp_val = None
         self._M = L + self.beta * np.eye(prob.n)
         if prob.sparse:
             self._M = sp.csc_matrix(self._M)
@@ -122,13 +130,19 @@ class _DelayFreeNormaliser:
             if np.any(d == 0):
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": lam})
-            return np.angle(d).sum(), self._Q @ ((self._Q.T @ probes) / d[:, None])
+            return np.angle(d).sum(), _real_times(self._Q, self._qp(probes) / d[:, None])
         M = self._M + lam * (sp.identity(self.prob.n, format="csc") if sp.issparse(self._M) else np.eye(self.prob.n))
         G = LU(M)
         if G.singular:
             raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
                                    {"lam": lam})
         return G.phase_logabs()[0], G.solve(probes)
+
+    def _qp(self, probes):
+        """``Q^T probes``, computed once for the sampler's fixed probe block."""
+        if self._qp_for is not probes:
+            self._qp_for, self._qp_val = probes, self._Q.T @ probes
+        return self._qp_val
 
     def batch(self, z, probes):
         """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
@@ -138,7 +152,7 @@ class _DelayFreeNormaliser:
             if np.any(d == 0):
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": complex(z[np.flatnonzero(np.any(d == 0, axis=1))[0]])})
-            qp = self._Q.T @ probes
+            qp = self._qp(probes)
             return np.angle(d).sum(axis=1), self._Q @ (qp[None, :, :] / d[:, :, None])
         M = np.asarray(self._M.toarray() if sp.issparse(self._M) else self._M, dtype=complex)
         Ms = M[None, :, :] + z[:, None, None] * np.eye(self.prob.n)[None, :, :]
@@ -155,6 +169,13 @@ class _DelayFreeNormaliser:
     def speed_many(self, z, hmin):
         """:meth:`speed` at the points ``z`` at once."""
         return np.zeros(len(z))
+
+
+def _real_times(Q, X):
+    """``Q @ X`` for a real ``Q`` and a complex ``X``, without converting ``Q`` to complex (which
+    numpy does on every product: an ``n x n`` complex copy, 7 ms at n = 960)."""
+    X = np.ascontiguousarray(X)
+    return (Q @ X.view(float).reshape(X.shape[0], -1)).view(complex).reshape(X.shape)
 
 
 def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):

@@ -161,13 +161,16 @@ class _Search:
     Parameters
     ----------
     prob : CharacteristicMatrix
+    memo : pinsym.spectrum.memo._Entry or None
+        Where the certified regions (a line and every root right of it) are recorded.
     """
 
     N0 = 8
     NMAX = 256
 
-    def __init__(self, prob):
+    def __init__(self, prob, memo=None):
         self.prob = prob
+        self.memo = memo  # a pinsym.spectrum.memo._Entry: certified regions are recorded there
         self.scale = prob.scale()
         self.certificate = Certificate(prob)
         self.runs = _ArnoldiRuns(prob)
@@ -393,6 +396,8 @@ class _Search:
             _run.stage(f"certifying: counting the roots right of Re = {alpha:.4g}")
             counted = self.certificate.count(alpha, known=list(state.roots) + list(state.estimates)).count
             if counted == expected:
+                if self.memo is not None:
+                    self.memo.add_region(alpha, [r for r in state.roots if r.value.real > alpha])
                 return [replace(r, certified=True) if r.value.real > alpha else r for r in out]
             # missed roots: explore more shifts up the imaginary axis and more eigenvalues
             coll = state.coll
