@@ -202,6 +202,15 @@ class CharacteristicMatrix:
             h.update(np.ascontiguousarray(A).tobytes())
         return h.digest()
 
+    def delay_free(self):
+        """Whether ``Delta`` has no delay term: both delays zero, or the delayed terms absent
+        (``A = 0`` for ``tau_r``; ``c = 0`` or no pinned node for ``tau_p``).  Then its roots are
+        the ``n`` eigenvalues of ``-(K - A + cD)`` (a block of a directed network without a
+        pinned node, with ``tau_r = 0``)."""
+        no_r = self.tau_r == 0.0 or (self.A.nnz == 0 if sp.issparse(self.A) else not np.any(self.A))
+        no_p = self.tau_p == 0.0 or self.c == 0.0 or not np.any(self.d)
+        return bool(no_r and no_p)
+
     def with_delays(self, tau_r=None, tau_p=None):
         """The same arrays at other delays (a shallow copy: nothing is recomputed)."""
         out = copy.copy(self)

@@ -76,16 +76,21 @@ True
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+import numpy as np
+
 from .. import _run
 from .. import _validate as _v
 from .._delta import CharacteristicMatrix
 from .._run import BudgetExceeded
+from . import blocks as _blocks
 from . import memo as _memo
 from .certificate import VERIFY_MAX_N, Certificate, _count_axis
 from .memo import cache_clear
 from .polish import _refine_mp
 from .results import CertificateTooCostly, CertificateWarning, Root
-from .search import _Search
+from .search import _Search, _take
 
 __all__ = [
     "Root",
@@ -256,13 +261,23 @@ def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=No
     """
     alpha = _v.real("alpha", alpha)
     kit = _kit(net)
+    with _run.engine_call("count_roots_right_of", kit.n, max_seconds=max_seconds,
+                          max_evaluations=max_evaluations, progress=progress):
+        return _count(kit, alpha)
+
+
+def _count(kit, alpha):
+    """:func:`count_roots_right_of` of a kit: kept, summed over the blocks, or counted."""
     memo = _memo.entry(kit)
     known = memo.count_right_of(alpha, kit.scale()) if not kit.zero_root_multiplicity() else None
     if known is not None:
         return known
-    with _run.engine_call("count_roots_right_of", kit.n, max_seconds=max_seconds,
-                          max_evaluations=max_evaluations, progress=progress):
+    blocks = _blocks._components(kit)
+    if blocks is None:
         count = _count_axis(Certificate(kit), alpha).count
+    else:
+        count = sum(_blocks._singleton_count(kit, int(b[0]), alpha) if _blocks._is_singleton(kit, b)
+                    else _count(_blocks._sub(kit, b), alpha) for b in blocks)
     memo.counts[alpha] = count
     return count
 
@@ -298,23 +313,38 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
         If the budget runs out.
     """
     kit = _kit(net)
+    with _run.engine_call("is_stable", kit.n, max_seconds=max_seconds,
+                          max_evaluations=max_evaluations, progress=progress):
+        return _is_stable(kit, verify)
+
+
+def _is_stable(kit, verify):
+    """:func:`is_stable` of a kit: kept, block by block, or searched and counted."""
     if kit.zero_root_multiplicity():
         return False
     memo = _memo.entry(kit)
     known = memo.count_right_of(0.0, kit.scale())
     if known is not None:  # a certified region reaches 0 (e.g. dominant_root was called first)
         return known == 0
-    with _run.engine_call("is_stable", kit.n, max_seconds=max_seconds,
-                          max_evaluations=max_evaluations, progress=progress):
-        roots = _rightmost(kit, 1, False, "all", "is_stable", {})
-        r = roots[0]
-        if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
-            return False
-        if verify is False:
-            return True
-        _run.stage("counting the roots right of 0")
-        _run.note(dominant_root_uncertified=r.value)
-        count = Certificate(kit).count(0.0, known=roots).count
+    blocks = _blocks._components(kit)
+    if blocks is not None:
+        for b in blocks:
+            if _blocks._is_singleton(kit, b):
+                r = _blocks._singleton_roots(kit, int(b[0]), 1)[0]
+                if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
+                    return False
+            elif not _is_stable(_blocks._sub(kit, b), verify):
+                return False
+        return True
+    roots = _rightmost(kit, 1, False, "all", "is_stable", {})
+    r = roots[0]
+    if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
+        return False
+    if verify is False:
+        return True
+    _run.stage("counting the roots right of 0")
+    _run.note(dominant_root_uncertified=r.value)
+    count = Certificate(kit).count(0.0, known=roots).count
     memo.counts[0.0] = count
     return count == 0
 
@@ -389,10 +419,58 @@ def _rightmost(kit, k, mode, scope, what, run):
         out = max(kept, key=lambda v: sum(r.certified for r in v)) if kept else None
     if out is None:
         with _run.engine_call(what, kit.n, **run):
-            out = tuple(_Search(kit, memo).rightmost(k, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
-                                                     scope=scope))
+            if _blocks._components(kit) is not None:
+                out = tuple(_rightmost_blocks(kit, k, mode, scope, what, memo))
+            else:
+                out = tuple(_Search(kit, memo).rightmost(k, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
+                                                         scope=scope))
         memo.results[key] = out
     return list(out)
+
+
+def _rightmost_blocks(kit, k, mode, scope, what, memo):
+    """:func:`_rightmost` of a network of several strongly connected components
+    (:mod:`~pinsym.spectrum.blocks`): the rightmost roots of each block (in closed form for one
+    node), merged.  A block of several nodes is asked for 1, 2, 4, ... up to ``k`` roots while
+    its known roots stop right of the ``k``-th root of the merged list (a block's further roots
+    can lie far left, out of the collocation's reach, when other blocks fill the ``k``).  A
+    root is certified when its block's is and every block's certified roots reach down to it
+    (then no block has a root right of it that is not in the lists)."""
+    blocks = _blocks._components(kit)
+    lists, asked = [], []
+    for b in blocks:
+        if _blocks._is_singleton(kit, b):
+            lists.append(_blocks._singleton_roots(kit, int(b[0]), k))
+            asked.append(None)
+        else:
+            lists.append(_rightmost(_blocks._sub(kit, b), 1, mode, scope, what, {}))
+            asked.append(1)
+
+    def reach(rs, kb):
+        """Real part down to which the block's roots are all in ``rs`` (-inf: all of them)."""
+        return -np.inf if sum(r.multiplicity for r in rs) < kb else min(r.value.real for r in rs)
+
+    while True:
+        merged = _blocks._merge(lists)
+        top = _take(merged, k)
+        kth = min(r.value.real for r in top) if sum(r.multiplicity for r in top) >= k else -np.inf
+        more = [i for i, kb in enumerate(asked) if kb is not None and kb < k and reach(lists[i], kb) > kth]
+        if not more:
+            break
+        for i in more:
+            asked[i] = min(2 * asked[i], k)
+            lists[i] = _rightmost(_blocks._sub(kit, blocks[i]), asked[i], mode, scope, what, {})
+    lines = []
+    for rs, kb in zip(lists, asked):
+        cert = [r for r in rs if r.certified]
+        if len(cert) == len(rs) and sum(r.multiplicity for r in rs) < (k if kb is None else kb):
+            lines.append(-np.inf)  # every root of the block (one node unpinned, or no delay)
+        else:
+            lines.append(min((r.value.real for r in cert), default=np.inf))
+    line = max(lines)
+    if line < np.inf:
+        memo.add_region(line, [r for r in merged if r.value.real > line or line == -np.inf])
+    return [r if r.value.real >= line or not r.certified else replace(r, certified=False) for r in top]
 
 
 def _kit(net):

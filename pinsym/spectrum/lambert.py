@@ -77,12 +77,18 @@ def _lambertw_log(x, logx, b, lambertw):
     """``W_b(x)`` given ``x`` and ``log x`` (principal logarithm; arrays): scipy's ``lambertw`` of
     ``x`` where it is representable (``Re log x < 700``), else Newton on ``w + log w = log x + 2 pi i b``, the
     defining equation of branch ``b`` for large ``|x|`` (started from ``L - log L``,
-    ``L = log x + 2 pi i b``; quadratic convergence, ``|L| > 700``)."""
+    ``L = log x + 2 pi i b``; quadratic convergence, ``|L| > 700``).  At the branch point
+    ``x = -1/e`` (where scipy returns NaN) from mpmath."""
     logx = np.asarray(logx, dtype=complex)
     out = np.empty(logx.shape, dtype=complex)
     small = logx.real < 700.0
     if np.any(small):
         out[small] = lambertw(np.asarray(x)[small], b)
+        bad = small & ~np.isfinite(out)
+        if np.any(bad):  # scipy gives NaN at (and within rounding of) the branch point -1/e
+            import mpmath as mp
+
+            out[bad] = [complex(mp.lambertw(complex(v), int(b))) for v in np.asarray(x, dtype=complex)[bad]]
     if np.any(~small):
         L = logx[~small] + 2j * np.pi * b
         w = L - np.log(L)

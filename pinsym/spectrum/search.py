@@ -188,7 +188,7 @@ class _Search:
         ``"dominant"`` (the count right of a line just left of the first root and its
         partner); each :class:`Root` returned says whether it is certified."""
         p = self.prob
-        if p.tau_r == 0.0 and p.tau_p == 0.0:
+        if p.delay_free():
             roots = self._no_delay_roots()
             if roots is not None:
                 return _take(roots, k)

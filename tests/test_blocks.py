@@ -1,0 +1,127 @@
+"""Networks of several strongly connected components (pinsym.spectrum.blocks).
+
+``det Delta`` is the product of the blocks' determinants, so the roots of the network are the
+roots of its blocks.  Each case is checked against a reference the block path does not use:
+the argument-principle count and the search on the *whole* characteristic matrix (the generic
+engine, which never splits), Lambert W closed forms evaluated by mpmath, or eigenvalues."""
+
+import mpmath as mp
+import networkx as nx
+import numpy as np
+import pytest
+
+import pinsym as ps
+from pinsym.spectrum import blocks
+from pinsym.spectrum.certificate import Certificate
+from pinsym.spectrum.search import _Search
+
+
+def _directed(n=40, seed=3):
+    G = nx.DiGraph(nx.scale_free_graph(n, seed=seed))
+    G.remove_edges_from(list(nx.selfloop_edges(G)))
+    probe = ps.PinnedNetwork.from_graph(G)
+    pinned = sorted({comp[0] for comp in probe.source_components()} | set(range(0, n, 9)))
+    return ps.PinnedNetwork.from_graph(G, pinned=pinned, c=1.0, tau_r=0.2, tau_p=0.5)
+
+
+def test_directed_network_counts_equal_the_whole_matrix_count():
+    net = _directed()
+    kit = ps.spectrum._kit(net)
+    comps = blocks._components(kit)
+    assert comps is not None and len(comps) > 5 and max(b.size for b in comps) >= 2
+    roots = ps.rightmost_roots(net, 6, verify=True)
+    assert all(r.certified for r in roots)
+    # lines between the roots found, and left of the bulk: the block sums against one contour
+    # around the whole determinant (integers: exact agreement)
+    reals = sorted({round(r.value.real, 9) for r in roots}, reverse=True)
+    lines = [0.0] + [0.5 * (a + b) for a, b in zip(reals, reals[1:])] + [reals[-1] - 0.05]
+    for alpha in lines:
+        whole = Certificate(kit).count(alpha).count
+        ps.spectrum.cache_clear()
+        assert ps.count_roots_right_of(net, alpha) == whole, alpha
+
+
+def test_directed_network_roots_equal_the_whole_matrix_search():
+    net = _directed()
+    kit = ps.spectrum._kit(net)
+    split = ps.rightmost_roots(net, 5, verify=True)
+    whole = _Search(kit).rightmost(5, verify="strict")
+    # the same roots with the same multiplicities; 1e-10 relative (each polished to a backward
+    # error near machine precision; the roots are simple or exactly repeated closed forms)
+    a = sorted(((r.value, r.multiplicity) for r in split), key=lambda t: (-t[0].real, -t[0].imag))
+    b = sorted(((r.value, r.multiplicity) for r in whole), key=lambda t: (-t[0].real, -t[0].imag))
+    assert [m for _, m in a] == [m for _, m in b]
+    for (x, _), (y, _) in zip(a, b):
+        assert abs(x - y) <= 1e-10 * max(1.0, abs(y))
+
+
+def test_singleton_roots_are_the_lambert_branches():
+    # a pinned node with in-degree 2 alone in its block: lam = -2 + W_j(-c tp e^{2 tp}) / tp
+    A = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    kit = ps.spectrum._kit(ps.PinnedNetwork(np.diag(A.sum(1)) - A, pinned=[0, 2], c=3.0, tau_r=0.1, tau_p=0.7))
+    got = blocks._singleton_roots(kit, 2, 6)
+    with mp.workdps(30):
+        x = -3.0 * 0.7 * mp.e ** (1.0 * 0.7)
+        ref = sorted((complex(-1 + mp.lambertw(x, j) / 0.7) for j in range(-5, 5)),
+                     key=lambda z: (-z.real, -z.imag))
+    for r, z in zip(got, ref):
+        assert abs(r.value - z) <= 1e-13 * max(1.0, abs(z))
+        assert r.certified and r.residual < 1e-14
+
+
+def test_roots_at_the_branch_point():
+    # c tp e^{k tp} = 1/e: W_0 and W_{-1} meet at -1, a double root lam = -k - 1/tp for the exact
+    # parameters; the rounded c puts the argument within rounding of -1/e, where scipy's lambertw
+    # returns NaN (once dropped silently from the normaliser's zero count).  The two roots are a
+    # conjugate pair within sqrt(eps) of -1/tp (mpmath, 30 digits, of the same rounded c).
+    tp = 0.5
+    c = np.exp(-1.0) / tp
+    kit = ps.spectrum._kit(ps.PinnedNetwork([[0.0]], pinned=[0], c=c, tau_p=tp))
+    got = blocks._singleton_roots(kit, 0, 2)
+    assert sum(r.multiplicity for r in got[:2]) == 2
+    with mp.workdps(30):
+        ref = [complex(mp.lambertw(-mp.mpf(c) * tp, j) / tp) for j in (0, -1)]
+    for r in got[:2]:
+        assert min(abs(r.value - z) for z in ref) <= 1e-7  # sqrt(eps): the roots' conditioning
+    assert blocks._singleton_count(kit, 0, -2.1) == 2
+    from pinsym.spectrum.lambert import _scalar_zeros
+    assert _scalar_zeros(0.0, c, tp, -2.1).size == 2
+
+
+def test_two_equal_components_double_every_root():
+    # two disjoint 6-rings, one pinned node each: the roots of one ring, each twice
+    ring = nx.cycle_graph(6)
+    G = nx.disjoint_union(ring, ring)
+    two = ps.PinnedNetwork.from_graph(G, pinned=[0, 6], c=1.0, tau_r=0.3, tau_p=1.0)
+    one = ps.PinnedNetwork.from_graph(ring, pinned=[0], c=1.0, tau_r=0.3, tau_p=1.0)
+    r1 = ps.rightmost_roots(one, 4, verify=True)
+    r2 = ps.rightmost_roots(two, 8, verify=True)
+    assert len(r2) == len(r1)
+    for a, b in zip(r1, r2):
+        assert abs(a.value - b.value) <= 1e-12 * max(1.0, abs(a.value))
+        assert b.multiplicity == 2 * a.multiplicity and b.certified
+    assert ps.count_roots_right_of(two, r1[-1].value.real - 1e-3) == 2 * ps.count_roots_right_of(
+        one, r1[-1].value.real - 1e-3)
+
+
+def test_block_without_delay_terms_has_its_eigenvalues():
+    # 0 <-> 1 unpinned with tau_r = 0 (no delay term in its block), fed by a pinned source 2:
+    # the block's roots are the eigenvalues of -(K_B - A_BB), here k = (2, 1): -(3 -+ sqrt 5)/2
+    G = nx.DiGraph([(0, 1), (1, 0), (2, 0)])
+    net = ps.PinnedNetwork.from_graph(G, pinned=[2], c=1.0, tau_r=0.0, tau_p=1.0)
+    roots = ps.rightmost_roots(net, 6, verify=True)  # the W_0 pair, -0.38, the W_1 pair, -2.62
+    vals = [r.value for r in roots]
+    for z in [(-3 + np.sqrt(5)) / 2, (-3 - np.sqrt(5)) / 2]:
+        assert min(abs(v - z) for v in vals) <= 1e-12
+    w = complex(mp.lambertw(-1.0))  # node 2: lam + e^{-lam} = 0
+    assert min(abs(v - w) for v in vals) <= 1e-13
+    assert all(r.certified for r in roots)
+
+
+def test_unstable_block_makes_the_network_unstable():
+    # a pinned source with c tp > pi/2 alone is unstable; the rest of the network is stable
+    G = nx.DiGraph([(0, 1), (1, 2), (2, 1)])
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0], c=2.0, tau_r=0.2, tau_p=1.0)
+    assert ps.is_stable(net) is False
+    assert ps.count_roots_right_of(net, 0.0) == 2  # W_0(-2), W_{-1}(-2): one pair right of 0
+    assert Certificate(ps.spectrum._kit(net)).count(0.0).count == 2
