@@ -7,7 +7,9 @@ reference is the certified ``dominant_root(net, verify=True)`` (collocation sear
 the argument-principle count); cases the certificate cannot afford are skipped.  Rows:
 ``verify=False`` with ``pinsym.spectrum.UNCERTIFIED_EXTRA_DISCS`` = 0 (the first Arnoldi disc
 only) and = 4 (the default), each with its number of wrong dominant roots (real part off by more
-than 1e-8 relative) and its median time per network.
+than 1e-8 relative) and its median time per network.  The results kept between calls
+(``pinsym.spectrum.memo``) are forgotten before each uncertified call, which would otherwise
+return the certified reference.
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ def main():
             spectrum.UNCERTIFIED_EXTRA_DISCS = discs
             wrong, times = 0, []
             for net, ref in refs:
+                spectrum.cache_clear()  # the search from scratch, not the certified result kept
                 t0 = time.perf_counter()
                 r = ps.dominant_root(net, verify=False).value
                 times.append(time.perf_counter() - t0)

@@ -13,6 +13,8 @@ that hangs is reported as such instead of stopping the benchmark.  Columns:
 * ``cert s``: ``dominant_root(net)`` (certified next to the root where ``n <= VERIFY_MAX_N``)
   followed by ``is_stable(net)`` (certified by the count right of 0, or read off the region
   the first call certified), in seconds;
+* ``stable``: the verdict of ``is_stable``, or ``n/c`` where its count was predicted to take
+  more than ``pinsym.spectrum.CERTIFY_MAX_SECONDS`` and it said so (``CertificateTooCostly``);
 * ``cert``: whether the dominant root came back certified (``Root.certified``; for the
   previous version, whether no ``CertificateWarning`` was raised and ``n <= VERIFY_MAX_N``);
 * ``search s``: ``dominant_root(net, verify=False)``, from scratch (the results kept between
@@ -112,11 +114,14 @@ def _measure(name, with_refine=True):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r = ps.dominant_root(net)
-        stable = ps.is_stable(net)
+        try:
+            stable = ps.is_stable(net)
+        except ps.CertificateTooCostly:  # predicted to take more than CERTIFY_MAX_SECONDS: said at once
+            stable = None
     out["cert_s"] = time.perf_counter() - t
     warned = any("certificate" in str(w.message) for w in caught)
     out["certified"] = bool(getattr(r, "certified", (not warned) and net.n <= ps.spectrum.VERIFY_MAX_N))
-    out["stable"] = bool(stable)
+    out["stable"] = stable
     out["root"] = [r.value.real, r.value.imag]
     getattr(ps.spectrum, "cache_clear", lambda: None)()  # the search from scratch, not the kept result
     t = time.perf_counter()
@@ -177,7 +182,8 @@ def main(argv=None):
             row = f"{name:<18} {new['error']}"
         else:
             row = (f"{name:<18} {new['n']:>5} {new['mean_degree']:>5} {new['cert_s']:>8.2f} "
-                   f"{'yes' if new['certified'] else 'no':>5} {'yes' if new['stable'] else 'no':>6} "
+                   f"{'yes' if new['certified'] else 'no':>5} "
+                   f"{ {True: 'yes', False: 'no', None: 'n/c'}[new['stable']]:>6} "
                    f"{new['search_s']:>8.2f} {'yes' if new['agree'] else 'NO':>5} "
                    f"{_fmt(new.get('err', '-'), '8.1e'):>8}")
         if args.baseline:

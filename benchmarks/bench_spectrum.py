@@ -57,11 +57,15 @@ def run_case(case, repeats):
 
     net = build(case)
     out = {"case": case, "n": net.n, "certified": net.n <= VERIFY_MAX_N}
+    # every timed call from scratch: the results kept between calls are forgotten first (the
+    # per-graph eigendecomposition of the low-rank certificate stays: that is the first call's)
+    forget = getattr(ps.spectrum, "cache_clear", lambda: None)
     t0 = time.perf_counter()
     ps.dominant_root(net)  # first call: includes the per-graph eigendecomposition cached for the others
     out["first_s"] = time.perf_counter() - t0
     times, cpu = [], []
     for _ in range(repeats):
+        forget()
         t0, c0 = time.perf_counter(), time.process_time()
         r = ps.dominant_root(net)
         times.append(time.perf_counter() - t0)
@@ -69,6 +73,7 @@ def run_case(case, repeats):
     out["dominant_s"], out["dominant_cpu_s"] = statistics.median(times), statistics.median(cpu)
     times, cpu = [], []
     for _ in range(repeats):
+        forget()
         t0, c0 = time.perf_counter(), time.process_time()
         r0 = ps.dominant_root(net, verify=False)
         times.append(time.perf_counter() - t0)
@@ -80,6 +85,7 @@ def run_case(case, repeats):
     if net.n <= 1000:
         ct = []
         for _ in range(max(1, repeats // 3) if net.n > 100 else repeats):
+            forget()
             t0 = time.perf_counter()
             cnt = ps.count_roots_right_of(net, 0.0)
             ct.append(time.perf_counter() - t0)

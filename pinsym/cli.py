@@ -50,6 +50,9 @@ def _build_parser():
     a.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     a.add_argument("--max-seconds", type=float, default=None,
                    help="budget of each computation; when it runs out the verdict says it is not certified")
+    a.add_argument("--certify", action="store_true",
+                   help="certify the verdict whatever it costs (by default a count predicted to take more "
+                        "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 60 s is not run, and the verdict says so)")
     r = sub.add_parser("reproduce", help="execute the notebooks, regenerate figures/ and print the table "
                                          "quantity | paper | this run")
     r.add_argument("--only", action="append", default=None, metavar="STEM", help="run only this notebook stem")
@@ -137,6 +140,7 @@ def _analyze(args):
     from ._delta import CharacteristicMatrix
     from ._run import BudgetExceeded
     from .model import PinnedNetwork
+    from . import spectrum
     from .spectrum import CertificateTooCostly, CertificateWarning, count_roots_right_of, rightmost_roots
 
     G = _load_graph(args.graph, args.directed, args.weight)
@@ -149,6 +153,7 @@ def _analyze(args):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CertificateWarning)  # each root says whether it is certified
         roots = rightmost_roots(net, args.k, **budget)
+    budget["certify_seconds"] = None if args.certify else spectrum.CERTIFY_MAX_SECONDS
     dom = max(roots[:2], key=lambda r: (r.value.real, r.value.imag))
     zero = CharacteristicMatrix.from_network(net).zero_root_multiplicity()
     tol = 1e-9 * max(1.0, abs(dom.value))
@@ -164,7 +169,7 @@ def _analyze(args):
     except (CertificateTooCostly, BudgetExceeded) as exc:
         n_rhp = sum(r.multiplicity for r in roots if r.value.real >= -tol)
         certified = n_rhp > 0  # a root found right of the axis is itself the evidence
-        why_not = str(exc)
+        why_not = str(exc) + ("; --certify runs it anyway" if "CERTIFY_MAX_SECONDS" in str(exc) else "")
     elapsed = time.perf_counter() - t0
     bad = net.unpinned_source_components()
     stable = n_rhp == 0

@@ -65,6 +65,24 @@ def test_analyze_says_when_the_verdict_is_not_certified(capsys, monkeypatch):
     assert res["stable"] is True and res["certified"] is False and "1e9 samples" in res["not_certified_because"]
 
 
+def test_analyze_gives_up_on_a_long_count_unless_told_to_certify(capsys, monkeypatch):
+    # a count predicted to take more than CERTIFY_MAX_SECONDS is not run (1e-9 s: every count is
+    # too long), and the verdict says so and how to continue; --certify runs it
+    import pinsym.spectrum as spectrum
+
+    monkeypatch.setattr(spectrum, "CERTIFY_MAX_SECONDS", 1e-9)
+    argv = ["analyze", "--graph", "ring:30", "--pinned", "0,15", "--c", "1", "--tau-r", "0.3", "--tau-p", "1",
+            "--k", "2", "--json"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["stable"] is True and res["certified"] is False
+    assert "would take about" in res["not_certified_because"] and "--certify" in res["not_certified_because"]
+    code, out, err = run(argv + ["--certify"], capsys)
+    res = json.loads(out)
+    assert res["stable"] is True and res["certified"] is True
+
+
 def test_analyze_budget_runs_out_with_a_one_line_error(capsys):
     argv = ["analyze", "--graph", "star:5", "--pinned", "0", "--c", "1.5", "--tau-r", "5", "--tau-p", "30",
             "--max-seconds", "1e-9"]

@@ -253,3 +253,22 @@ def test_delay_margin_honours_a_time_budget():
         ps.delay_margin(net, max_seconds=1e-9)
     with pytest.raises(ps.ParameterError, match="max_evaluations"):
         ps.delay_margin(net, method="sweep", max_evaluations=3)  # a march option, named
+
+
+def test_default_certificate_says_so_when_it_would_take_too_long(monkeypatch):
+    # verify=None walks no contour predicted (from its first grid) to take more than
+    # CERTIFY_MAX_SECONDS: dominant_root warns and returns the root uncertified, is_stable raises;
+    # verify=True certifies whatever it costs.  A limit of 1e-9 s makes every contour too long.
+    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(30), pinned=[0, 15], c=1, tau_r=0.3, tau_p=1.0)
+    ref = ps.dominant_root(net, verify=True)
+    assert ref.certified
+    ps.spectrum.cache_clear()
+    monkeypatch.setattr(ps.spectrum, "CERTIFY_MAX_SECONDS", 1e-9)
+    with pytest.warns(ps.CertificateWarning, match="would take about"):
+        r = ps.dominant_root(net)
+    assert not r.certified and abs(r.value - ref.value) <= 1e-12 * abs(ref.value)
+    with pytest.raises(ps.CertificateTooCostly, match="verify=True certifies") as info:
+        ps.is_stable(net)
+    assert info.value.diagnostics["predicted_seconds"] > 1e-9
+    assert ps.is_stable(net, verify=True) is True
+    assert ps.dominant_root(net, verify=True).certified

@@ -41,6 +41,7 @@ backward error and root box) is the kit :class:`pinsym._delta.CharacteristicMatr
 :class:`Root`                          a root: value, residual, multiplicity, iterations, method
 :data:`VERIFY_MAX_N`                   the largest network certified by default
 :data:`UNCERTIFIED_EXTRA_DISCS`        extra Arnoldi discs of the search without certificate
+:data:`CERTIFY_MAX_SECONDS`            the longest contour ``verify=None`` walks
 :class:`CertificateWarning`            roots returned without certificate
 :class:`CertificateTooCostly`          the certificate's contour would need too many samples
 :class:`BudgetExceeded`                a call ran out of its ``max_seconds`` / ``max_evaluations``
@@ -103,6 +104,7 @@ __all__ = [
     "root_bound",
     "VERIFY_MAX_N",
     "UNCERTIFIED_EXTRA_DISCS",
+    "CERTIFY_MAX_SECONDS",
     "CertificateWarning",
     "CertificateTooCostly",
     "BudgetExceeded",
@@ -142,6 +144,15 @@ def root_bound(net, alpha=0.0):
 #: each call of :func:`rightmost_roots`, so that the benchmark can set it
 UNCERTIFIED_EXTRA_DISCS = 4
 
+#: with ``verify=None`` (the default) a certificate whose contour is predicted to take longer
+#: than this many seconds is not walked: ``rightmost_roots`` and ``dominant_root`` return their
+#: roots uncertified with a :class:`CertificateWarning`, ``is_stable`` raises
+#: :class:`CertificateTooCostly`, each within the seconds of the contour's first grid of about
+#: 30 samples; ``verify=True`` certifies whatever it costs.  The prediction is twice the
+#: a-priori number of samples at the grid's time per sample (the walk takes 1.7-2.1 times the
+#: a-priori number on E-R networks, stars and grids).  Read at each call.
+CERTIFY_MAX_SECONDS = 60.0
+
 # VERIFY_MAX_N (``verify=None`` certifies networks of at most this many nodes) is defined with
 # the certificate, pinsym.spectrum.certificate, whose cost it bounds.
 
@@ -160,8 +171,8 @@ def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=
         ``True``: certify all ``k`` with the argument principle (no root right of the last one
         returned was missed), or raise.  ``None`` (default): certify what is cheap and always
         wanted, the *dominant* root (the count right of a line just left of it), when
-        ``net.n <= VERIFY_MAX_N``; if even that is out of reach, warn with
-        :class:`CertificateWarning`.  ``False``: the collocation search alone (shift-invert
+        ``net.n <= VERIFY_MAX_N``; if even that is out of reach (or predicted to take more than
+        :data:`CERTIFY_MAX_SECONDS`), warn with :class:`CertificateWarning`.  ``False``: the collocation search alone (shift-invert
         Arnoldi discs around the shifts), which can miss roots far up the imaginary axis (a
         result certified by an earlier call on the same network is returned as it was kept).
         Every :class:`Root` returned has ``certified`` set accordingly.
@@ -220,7 +231,8 @@ def dominant_root(net, *, verify=None, max_seconds=None, max_evaluations=None, p
     return max(roots[:2], key=lambda r: (round(r.value.real, 12), r.value.imag))
 
 
-def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=None, progress=False):
+def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=None, progress=False,
+                         certify_seconds=None):
     """Number of characteristic roots with ``Re lam > alpha``, with multiplicity.
 
     The argument principle on a box ``[alpha, X] x [-Y, Y]`` that contains every root with
@@ -244,6 +256,10 @@ def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=No
         The counting line.
     max_seconds, max_evaluations, progress
         Budget and progress bar, as in :func:`rightmost_roots`.
+    certify_seconds : float or None
+        Refuse, with :class:`CertificateTooCostly` and within the seconds of its first grid, a
+        contour predicted to take longer than this (e.g. :data:`CERTIFY_MAX_SECONDS`, as
+        ``is_stable`` does by default); ``None``: count whatever it costs.
 
     Returns
     -------
@@ -261,12 +277,14 @@ def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=No
     """
     alpha = _v.real("alpha", alpha)
     kit = _kit(net)
+    if certify_seconds is not None:
+        certify_seconds = _v.real("certify_seconds", certify_seconds, minimum=0.0)
     with _run.engine_call("count_roots_right_of", kit.n, max_seconds=max_seconds,
                           max_evaluations=max_evaluations, progress=progress):
-        return _count(kit, alpha)
+        return _count(kit, alpha, certify_seconds)
 
 
-def _count(kit, alpha):
+def _count(kit, alpha, certify_seconds=None):
     """:func:`count_roots_right_of` of a kit: kept, summed over the blocks, or counted."""
     memo = _memo.entry(kit)
     known = memo.count_right_of(alpha, kit.scale()) if not kit.zero_root_multiplicity() else None
@@ -274,10 +292,10 @@ def _count(kit, alpha):
         return known
     blocks = _blocks._components(kit)
     if blocks is None:
-        count = _count_axis(Certificate(kit), alpha).count
+        count = _count_axis(Certificate(kit), alpha, max_seconds=certify_seconds).count
     else:
         count = sum(_blocks._singleton_count(kit, int(b[0]), alpha) if _blocks._is_singleton(kit, b)
-                    else _count(_blocks._sub(kit, b), alpha) for b in blocks)
+                    else _count(_blocks._sub(kit, b), alpha, certify_seconds) for b in blocks)
     memo.counts[alpha] = count
     return count
 
@@ -296,8 +314,11 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
     ----------
     net : PinnedNetwork or CharacteristicMatrix
     verify : bool or None
-        ``None`` or ``True``: certify as above.  ``False``: the verdict of the collocation
-        search alone (no count; faster, and not a guarantee).
+        ``True``: certify as above, whatever it costs.  ``None`` (default): the same, but a
+        count predicted to take more than :data:`CERTIFY_MAX_SECONDS` raises
+        :class:`CertificateTooCostly` within the seconds of its first grid instead of running
+        for minutes.  ``False``: the verdict of the collocation search alone (no count; faster,
+        and not a guarantee).
     max_seconds, max_evaluations, progress
         Budget and progress bar, as in :func:`rightmost_roots`.
 
@@ -308,7 +329,9 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
     Raises
     ------
     CertificateTooCostly
-        If the count right of 0 is out of reach (use ``verify=False`` for the search's verdict).
+        If the count right of 0 is out of reach, or (``verify=None``) predicted to take more
+        than :data:`CERTIFY_MAX_SECONDS` (``verify=True`` to run it anyway, ``verify=False``
+        for the search's verdict).
     BudgetExceeded
         If the budget runs out.
     """
@@ -344,7 +367,8 @@ def _is_stable(kit, verify):
         return True
     _run.stage("counting the roots right of 0")
     _run.note(dominant_root_uncertified=r.value)
-    count = Certificate(kit).count(0.0, known=roots).count
+    count = Certificate(kit).count(0.0, known=roots,
+                                   max_seconds=CERTIFY_MAX_SECONDS if verify is None else None).count
     memo.counts[0.0] = count
     return count == 0
 
@@ -423,7 +447,7 @@ def _rightmost(kit, k, mode, scope, what, run):
                 out = tuple(_rightmost_blocks(kit, k, mode, scope, what, memo))
             else:
                 out = tuple(_Search(kit, memo).rightmost(k, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
-                                                         scope=scope))
+                                                         scope=scope, certify_seconds=CERTIFY_MAX_SECONDS))
         memo.results[key] = out
     return list(out)
 

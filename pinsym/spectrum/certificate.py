@@ -87,7 +87,7 @@ class Certificate:
             self._lowrank = _LowRank(self.prob)
         return self._lowrank
 
-    def count(self, alpha, *, known=(), max_points=50000, normaliser="auto"):
+    def count(self, alpha, *, known=(), max_points=50000, normaliser="auto", max_seconds=None):
         """Argument-principle count of roots with ``Re lam > alpha``.
 
         The contour is the boundary of the box of :func:`_count_box` (only its upper half is
@@ -104,6 +104,9 @@ class Certificate:
         normaliser : str
             ``"low-rank"``, ``"delay-free"``, ``"diagonal"`` or ``"auto"`` (low-rank where it
             applies, else delay-free up to ``VERIFY_MAX_N`` nodes).
+        max_seconds : float or None
+            Refuse (``CertificateTooCostly``) a contour predicted, from its first grid, to take
+            longer (:func:`~pinsym.spectrum.winding._winding`).
 
         Returns
         -------
@@ -112,7 +115,8 @@ class Certificate:
         Raises
         ------
         CertificateTooCostly
-            If the contour would need more than ``max_points`` samples.
+            If the contour would need more than ``max_points`` samples, or more than
+            ``max_seconds``.
         ConvergenceError
             If a root lies on (or within rounding of) the contour.
         """
@@ -123,7 +127,7 @@ class Certificate:
         if normaliser == "auto" and self.lowrank_applies:
             normaliser = "low-rank"
         if normaliser == "low-rank":
-            return _count_lowrank(self.lowrank(), box, max_points, known)
+            return _count_lowrank(self.lowrank(), box, max_points, known, max_seconds=max_seconds)
         if normaliser == "auto":
             normaliser = "delay-free" if prob.n <= VERIFY_MAX_N else "diagonal"
         _, Xb, Yb = box
@@ -137,10 +141,10 @@ class Certificate:
             # small networks: all samples of a refinement round in one stacked LAPACK call, and
             # twenty times more of them allowed (they cost microseconds, not a factorisation each)
             evaluate = _batched_sampler(prob, alpha, norm, defl, hmax, hmin)
-            w, npts = _winding(evaluate, box, hmax, hmin, 20 * max_points, batch=True)
+            w, npts = _winding(evaluate, box, hmax, hmin, 20 * max_points, batch=True, max_seconds=max_seconds)
         else:
             evaluate = _sampler(prob, alpha, norm, defl, hmax, hmin)
-            w, npts = _winding(evaluate, box, hmax, hmin, max_points, batch=False)
+            w, npts = _winding(evaluate, box, hmax, hmin, max_points, batch=False, max_seconds=max_seconds)
         count = norm.zero_count + defl.inside + w
         if count < 0:
             raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})
@@ -153,7 +157,7 @@ def _count(prob, alpha, *, known=(), max_points=50000, normaliser="auto"):
     return Certificate(prob).count(alpha, known=known, max_points=max_points, normaliser=normaliser)
 
 
-def _count_axis(cert, alpha, *, known=(), max_points=50000):
+def _count_axis(cert, alpha, *, known=(), max_points=50000, max_seconds=None):
     """:meth:`Certificate.count` right of ``alpha``, and at ``alpha = 0`` around an exact zero root.
 
     ``lam = 0`` is a root of multiplicity ``m0`` for every delay when ``c = 0`` or (H) fails
@@ -164,14 +168,14 @@ def _count_axis(cert, alpha, *, known=(), max_points=50000):
     hundred times less; a root that stays within the strip raises ``ConvergenceError``."""
     prob = cert.prob
     if alpha != 0.0 or not prob.zero_root_multiplicity():
-        return cert.count(alpha, known=known, max_points=max_points)
+        return cert.count(alpha, known=known, max_points=max_points, max_seconds=max_seconds)
     m0 = prob.zero_root_multiplicity()
     zero = Root(0j, 0.0, m0, 0, "exact")
     known = [r for r in known if abs(r.value if isinstance(r, Root) else complex(r)) > 0] + [zero]
     delta = 1e-7 * prob.scale()
     for _ in range(2):
-        right = cert.count(delta, known=known, max_points=max_points)
-        left = cert.count(-delta, known=known, max_points=max_points)
+        right = cert.count(delta, known=known, max_points=max_points, max_seconds=max_seconds)
+        left = cert.count(-delta, known=known, max_points=max_points, max_seconds=max_seconds)
         if left.count - m0 == right.count:
             return right
         delta *= 1e-2

@@ -128,7 +128,7 @@ class _LowRank:
         return np.angle(sign), np.where(ok[:, None, None], Y, np.inf)
 
 
-def _count_lowrank(lr, box, max_points, known=()):
+def _count_lowrank(lr, box, max_points, known=(), max_seconds=None):
     """Argument-principle count with the low-rank factorisation ``lr`` (:class:`_LowRank`).
 
     ``det Delta = prod_i b_i * g``: the zeros of the ``b_i`` inside the box are counted in
@@ -156,7 +156,7 @@ def _count_lowrank(lr, box, max_points, known=()):
     inside_t = _inside(zj, box, t)
     evaluate = _sampler(lr, zj, R, t, hmax, hmin)
     # samples cost O(n m^2) here, not a factorisation: allow more of them
-    w, npts = _winding(evaluate, box, hmax, hmin, 20 * max_points)
+    w, npts = _winding(evaluate, box, hmax, hmin, 20 * max_points, max_seconds=max_seconds)
     count = zeros_b + inside_t + w
     if count < 0:
         raise ConvergenceError("count_roots_right_of: negative count", {"alpha": alpha, "count": count})

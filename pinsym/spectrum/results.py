@@ -101,7 +101,8 @@ class Count:
 
 
 class CertificateTooCostly(ConvergenceError):
-    """The argument-principle certificate would need more contour samples than allowed."""
+    """The argument-principle certificate would need more contour samples (or, by default, more
+    seconds: ``pinsym.spectrum.CERTIFY_MAX_SECONDS``) than allowed."""
 
 
 class CertificateWarning(UserWarning):

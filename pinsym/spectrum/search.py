@@ -178,7 +178,7 @@ class _Search:
         # so it wants the roots next to the counting line polished; the low-rank one does not
         self.polish_below = not self.certificate.lowrank_applies
 
-    def rightmost(self, k, verify=True, extra_discs=0, scope="all"):
+    def rightmost(self, k, verify=True, extra_discs=0, scope="all", certify_seconds=None):
         """The ``k`` rightmost roots (see :func:`pinsym.spectrum.rightmost_roots`).
 
         ``verify`` is ``"strict"`` (certify or raise), ``"auto"`` (certify, or warn with
@@ -186,7 +186,9 @@ class _Search:
         ``extra_discs`` more Arnoldi discs are placed over the root box.  ``scope`` is ``"all"``
         (certify the ``k`` roots: the count right of a line in the gap below the ``k``-th) or
         ``"dominant"`` (the count right of a line just left of the first root and its
-        partner); each :class:`Root` returned says whether it is certified."""
+        partner); each :class:`Root` returned says whether it is certified.  With
+        ``certify_seconds`` (``"auto"`` only), a count predicted to take longer is not walked
+        (:class:`CertificateTooCostly`, hence a warning)."""
         p = self.prob
         if p.delay_free():
             roots = self._no_delay_roots()
@@ -207,7 +209,8 @@ class _Search:
                 out = _take(state.roots, k)
         if verify:
             try:
-                out = self._certify(out, state, k, scope)
+                out = self._certify(out, state, k, scope,
+                                    max_seconds=certify_seconds if verify != "strict" else None)
             except CertificateTooCostly as exc:
                 if verify == "strict":
                     raise
@@ -380,7 +383,7 @@ class _Search:
                 below.append(lam.real)
         return polished, estimates, below
 
-    def _certify(self, out, state, k, scope="all"):
+    def _certify(self, out, state, k, scope="all", max_seconds=None):
         """Check with the argument principle that ``out`` are the rightmost roots (``scope``
         ``"all"``) or that the first of them is (``"dominant"``), exploring more shifts (and after
         three attempts a finer collocation) while the count disagrees with the roots of ``state``
@@ -394,7 +397,8 @@ class _Search:
                 alpha = _gap_alpha(out, state.roots, self.scale, state.below)
             expected = sum(r.multiplicity for r in state.roots if r.value.real > alpha)
             _run.stage(f"certifying: counting the roots right of Re = {alpha:.4g}")
-            counted = self.certificate.count(alpha, known=list(state.roots) + list(state.estimates)).count
+            counted = self.certificate.count(alpha, known=list(state.roots) + list(state.estimates),
+                                             max_seconds=max_seconds).count
             if counted == expected:
                 if self.memo is not None:
                     self.memo.add_region(alpha, [r for r in state.roots if r.value.real > alpha])
@@ -421,16 +425,18 @@ def _gap_alpha(out, roots, scale, below=(), tight=None):
     """A vertical line just left of the returned roots, in the middle of the gap to the next root
     (from ``roots`` and the real parts ``below`` of estimates of the next ones).
 
-    With ``tight`` (the largest delay), the line is at most ``0.5 / tight`` left of the last
-    root: the box of the count grows like ``e^{-alpha tau}``, so a line deep in a wide gap can
-    cost orders of magnitude more than one next to the root, and certifies no more about it."""
+    With ``tight`` (the largest delay), the line is at most ``0.1 / tight`` left of the last
+    root: the box of the count grows like ``e^{-alpha tau}`` and takes in more of the bulk of
+    the spectrum, so a line deep in a wide gap can cost orders of magnitude more than one next
+    to the root, and certifies no more about it (E-R, n = 200, mean degree 10, two pinned
+    nodes: 264 contour samples at 0.2 left of the root, 340 at 0.8)."""
     last = min(r.value.real for r in out)
     below = sorted({r.value.real for r in roots if r.value.real < last - 1e-9 * scale}
                    | {float(b) for b in below if b < last - 1e-9 * scale}, reverse=True)
     gap = (last - below[0]) if below else 0.2 * scale
     step = min(0.5 * gap, 0.1 * scale)
     if tight:
-        step = min(step, 0.5 / tight)
+        step = min(step, 0.1 / tight)
     return last - step
 
 

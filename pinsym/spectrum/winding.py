@@ -32,7 +32,7 @@ from .results import CertificateTooCostly
 __all__ = ["_winding", "_inside", "_wrap"]
 
 
-def _winding(evaluate, box, hmax, hmin, max_points, batch=True):
+def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None):
     """Winding number of a conjugate-symmetric function around the box ``(alpha, X, Y)``.
 
     ``evaluate(z)`` returns, for an array of points, the phase (mod 2 pi) and a safe step.
@@ -44,10 +44,23 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True):
     latest step information (samples that cost a factorisation each).  The
     uniform grid also gives the a-priori cost: far to the left of the roots the box grows like
     ``e^{-alpha tau}`` and the phase winds with every unit of height, so a certificate can be
-    out of reach; :class:`CertificateTooCostly` says so at once.  Returns
-    ``(winding, samples)``."""
+    out of reach; :class:`CertificateTooCostly` says so at once.  With ``max_seconds``, so
+    does a walk predicted to take longer: twice the a-priori number of samples (the walk takes
+    1.7-2.1 times it on E-R networks, stars and grids) at the grid's time per sample.
+    Returns ``(winding, samples)``."""
+    import time
+
     alpha = box[0]
+    t0 = time.perf_counter()
     edges, estimate, npts = _sample_edges(evaluate, box, hmax)
+    predicted = 2.0 * estimate * (time.perf_counter() - t0) / max(npts, 1)
+    if max_seconds is not None and predicted > max_seconds:
+        _, Xb, Yb = box
+        raise CertificateTooCostly(
+            f"count_roots_right_of: the contour for alpha = {alpha:.6g} would take about {predicted:.3g} s "
+            f"(about {2 * estimate:.3g} samples; box [{alpha:.3g}, {Xb:.3g}] x [-{Yb:.3g}, {Yb:.3g}]), more than "
+            f"the {max_seconds:g} s of pinsym.spectrum.CERTIFY_MAX_SECONDS: verify=True certifies "
+            f"whatever it costs", {"alpha": alpha, "predicted_seconds": predicted, "estimate": estimate})
     if estimate > max_points:
         _, Xb, Yb = box
         raise CertificateTooCostly(
