@@ -7,7 +7,8 @@ Run by hand::
 
 Each measurement runs in a fresh process with ``PINSYM_BLAS_THREADS`` set to ``1`` or to
 ``default`` (BLAS as the environment leaves it: all cores), and times the certified
-``dominant_root`` followed by ``is_stable`` on a sparse E-R network (mean degree 3.4, 30 %
+``dominant_root`` followed by ``is_stable`` (both ``verify=True``: certified whatever it costs,
+so that both settings do the same work) on a sparse E-R network (mean degree 3.4, 30 %
 pinned, c = 1, tau = (0.2, 0.5)); the median of the repeats is printed with the ratio
 default / one thread (above 1: one thread wins).
 """
@@ -29,7 +30,8 @@ G = nx.convert_node_labels_to_integers(G.subgraph(max(nx.connected_components(G)
 rng = np.random.default_rng(1)
 pins = sorted(int(i) for i in rng.choice(G.number_of_nodes(), int(0.3 * G.number_of_nodes()), replace=False))
 net = ps.PinnedNetwork.from_graph(G, pinned=pins, c=1.0, tau_r=0.2, tau_p=0.5)
-t = time.perf_counter(); ps.dominant_root(net); ps.is_stable(net); print(time.perf_counter() - t)
+t = time.perf_counter(); ps.dominant_root(net, verify=True); ps.is_stable(net, verify=True)
+print(time.perf_counter() - t)
 """
 
 
@@ -44,7 +46,7 @@ def _time(n, threads):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", type=int, nargs="*", default=[100, 300, 1000, 2000])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[100, 300, 600, 1000, 1500])
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args(argv)
     print(f"cores: {os.cpu_count()}")

@@ -61,8 +61,28 @@ __all__ = ["CharacteristicMatrix", "LU", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY"]
 SPARSE_MIN_N = 40
 SPARSE_MAX_DENSITY = 0.1
 
+#: a sparse network of at most SPARSE_FILL_MAX_N nodes whose LU factors fill more than this
+#: fraction of ``n^2`` (random graphs of mean degree 10 or more: 0.30-0.72) is factorised as
+#: dense instead: SuperLU on such a fill is slower than LAPACK on the full matrix (E-R, mean
+#: degree 10, n = 200: 3.8 ms against 1.4 ms; mean degree 30, n = 500: 46 ms against 14 ms),
+#: while sparse graphs of mean degree 3.4 (fill 0.04-0.08) or grids (0.05) keep SuperLU
+#: (n = 960: 10 ms against 127 ms).  The fill is that of one factorisation at a fixed point.
+SPARSE_MAX_FILL = 0.25
+SPARSE_FILL_MAX_N = 3000
+
 _EPS = np.finfo(float).eps
 _TINY = np.finfo(float).tiny
+
+
+def _times(A, z):
+    """``A @ z`` for a real ``A`` (dense or sparse) and a real or complex ``z``; a dense ``A`` is
+    not converted to complex (numpy would copy it on every product)."""
+    z = np.asarray(z)
+    if sp.issparse(A) or not np.iscomplexobj(z):
+        return A @ z
+    zc = np.ascontiguousarray(z)
+    flat = zc.reshape(zc.shape[0], -1)
+    return (A @ flat.view(float).reshape(flat.shape[0], -1)).view(complex).reshape(zc.shape)
 
 
 class LU:
@@ -72,10 +92,13 @@ class LU:
     pattern of ``A + I`` is that of a graph) with diagonal pivots preferred, as ``Delta`` is
     diagonally dominant away from its roots.  ``singular`` is True when a pivot is exactly
     zero (``Delta`` exactly singular: ``lam`` is a root); the solves then return NaN.
+    ``count``: whether the factorisation counts against the engine call's budget;
+    ``overwrite``: a dense ``M`` may be overwritten by its factors (a matrix built for it).
     """
 
-    def __init__(self, M):
-        _run.tick()  # one evaluation of the engine call's budget
+    def __init__(self, M, count=True, overwrite=False):
+        if count:
+            _run.tick()  # one evaluation of the engine call's budget
         self.sparse = sp.issparse(M)
         if self.sparse:
             try:
@@ -88,7 +111,7 @@ class LU:
             return
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # an exactly singular Delta is reported by `singular`
-            self._lu, self._piv = sla.lu_factor(M, check_finite=False)
+            self._lu, self._piv = sla.lu_factor(M, overwrite_a=overwrite, check_finite=False)
         self._udiag = np.diagonal(self._lu)
         self.singular = not np.all(self._udiag != 0)
 
@@ -149,13 +172,18 @@ class CharacteristicMatrix:
         self.d = np.asarray(d, dtype=float).ravel()
         self.c, self.tau_r, self.tau_p = float(c), float(tau_r), float(tau_p)
         nnz = A.nnz if sp.issparse(A) else np.count_nonzero(A)
-        if sparse is None:
+        auto = sparse is None
+        if auto:
             sparse = sp.issparse(A) or (self.n >= SPARSE_MIN_N and nnz <= SPARSE_MAX_DENSITY * self.n ** 2)
         self.sparse = bool(sparse)
         if self.sparse:
             self._sparse_layout(A)
-        else:
-            self.A = np.asarray(A.toarray() if sp.issparse(A) else A, dtype=float)
+            if auto and self.n <= SPARSE_FILL_MAX_N and self._fill() > SPARSE_MAX_FILL:
+                self.sparse = False
+                A = self.A
+        if not self.sparse:
+            # Fortran order: Delta(lam) built from it is too, and LAPACK factorises it in place
+            self.A = np.asfortranarray(A.toarray() if sp.issparse(A) else A, dtype=float)
             self._AH = self.A.T
         absA = abs(self.A)
         n1 = float(absA.sum(axis=0).max()) if self.n else 0.0
@@ -167,6 +195,17 @@ class CharacteristicMatrix:
         # |w^H A w| <= numerical radius <= (||A||_1 + ||A||_inf) / 2; = rho(A) <= ||A||_inf if symmetric
         self.rho = self.normA if self.hermitian else 0.5 * (n1 + self.normA)
         self.parity_cache = {}
+
+    def _fill(self):
+        """``nnz(L + U) / n^2`` of the sparse LU of ``Delta`` at the fixed point
+        ``lam = (1 + i) scale`` (away from the roots)."""
+        if self.n < SPARSE_MIN_N:
+            return 0.0
+        lam = complex(1.0, 1.0) * (1.0 + float(self.k.max()) + self.c)
+        F = LU(self.matrix(lam), count=False)
+        if F.singular:
+            return 0.0
+        return (F._f.L.nnz + F._f.U.nnz) / float(self.n) ** 2
 
     @classmethod
     def from_network(cls, net):
@@ -241,7 +280,7 @@ class CharacteristicMatrix:
             M = self._template.copy()
             M.data = data
             return M
-        M = (-er) * self.A.astype(complex)
+        M = self.A * complex(-er)  # one complex array in one pass
         M[np.diag_indices(self.n)] = diag
         return M
 
@@ -254,7 +293,7 @@ class CharacteristicMatrix:
         diag = 1.0 - self.c * self.tau_p * self.d * ep
         if adjoint:
             diag, er = np.conj(diag), np.conj(er)
-        Az = (self._AH if adjoint else self.A) @ z
+        Az = _times(self._AH if adjoint else self.A, z)
         return (self.tau_r * er) * Az + (diag if np.ndim(z) == 1 else diag[:, None]) * z
 
     def d_delay(self, lam, parameter, z):
@@ -277,7 +316,7 @@ class CharacteristicMatrix:
     # ---------------------------------------------------------------------- factorisation, vectors
     def factor(self, lam, er=None, ep=None):
         """:class:`LU` of ``Delta(lam)``."""
-        return LU(self.matrix(lam, er, ep))
+        return LU(self.matrix(lam, er, ep), overwrite=True)
 
     def null_spaces(self, lam, m=1, iters=2):
         """Right and left null bases ``V``, ``W`` (``n x m``, orthonormal columns) of ``Delta(lam)``

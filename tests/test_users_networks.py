@@ -272,3 +272,23 @@ def test_default_certificate_says_so_when_it_would_take_too_long(monkeypatch):
     assert info.value.diagnostics["predicted_seconds"] > 1e-9
     assert ps.is_stable(net, verify=True) is True
     assert ps.dominant_root(net, verify=True).certified
+
+
+def test_dense_fill_is_factorised_as_dense_with_the_same_roots():
+    # a random graph of mean degree 12 fills its sparse LU (> SPARSE_MAX_FILL of n^2): the kit
+    # stores Delta dense; a ring or a grid keeps SuperLU.  The roots from both storages agree
+    # (1e-12 relative: two factorisations of the same matrices, each polished by Newton).
+    from pinsym._delta import SPARSE_MAX_FILL, CharacteristicMatrix
+
+    G = nx.gnp_random_graph(120, 12 / 119, seed=5)
+    net = ps.PinnedNetwork.from_graph(G, pinned=list(range(0, 120, 4)), c=1.0, tau_r=0.2, tau_p=0.5)
+    auto = CharacteristicMatrix.from_network(net)
+    forced = CharacteristicMatrix(net.degrees, net.A, net.pinned_mask, net.c, net.tau_r, net.tau_p, sparse=True)
+    assert not auto.sparse and forced.sparse and forced._fill() > SPARSE_MAX_FILL
+    ring = ps.PinnedNetwork.from_graph(nx.cycle_graph(120), pinned=[0, 60], c=1.0, tau_r=0.2, tau_p=0.5)
+    assert CharacteristicMatrix.from_network(ring).sparse
+    a = ps.rightmost_roots(auto, 4, verify=True)
+    b = ps.rightmost_roots(forced, 4, verify=True)
+    assert [r.multiplicity for r in a] == [r.multiplicity for r in b]
+    for x, y in zip(a, b):
+        assert abs(x.value - y.value) <= 1e-12 * max(1.0, abs(y.value))
