@@ -77,7 +77,7 @@ def test_analyze_gives_up_on_a_long_count_unless_told_to_certify(capsys, monkeyp
     assert code == 0, err
     res = json.loads(out)
     assert res["stable"] is True and res["certified"] is False
-    assert "would take about" in res["not_certified_because"] and "--certify" in res["not_certified_because"]
+    assert "would take" in res["not_certified_because"] and "--certify" in res["not_certified_because"]
     code, out, err = run(argv + ["--certify"], capsys)
     res = json.loads(out)
     assert res["stable"] is True and res["certified"] is True

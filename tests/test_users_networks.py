@@ -264,7 +264,7 @@ def test_default_certificate_says_so_when_it_would_take_too_long(monkeypatch):
     assert ref.certified
     ps.spectrum.cache_clear()
     monkeypatch.setattr(ps.spectrum, "CERTIFY_MAX_SECONDS", 1e-9)
-    with pytest.warns(ps.CertificateWarning, match="would take about"):
+    with pytest.warns(ps.CertificateWarning, match="would take (about|at least)"):
         r = ps.dominant_root(net)
     assert not r.certified and abs(r.value - ref.value) <= 1e-12 * abs(ref.value)
     with pytest.raises(ps.CertificateTooCostly, match="verify=True certifies") as info:

@@ -436,7 +436,7 @@ def _rightmost(kit, k, mode, scope, what, run):
     or the same request's result kept from an earlier call; a request without certificate is
     also answered by a certified result of the same ``k``."""
     memo = _memo.entry(kit)
-    key = (k, mode, scope, UNCERTIFIED_EXTRA_DISCS)
+    key = (k, mode, scope if mode else "all", UNCERTIFIED_EXTRA_DISCS)  # (no certificate: no scope)
     out = memo.results.get(key)
     if out is None and not mode:
         kept = [v for (kk, m, _s, _e), v in memo.results.items() if kk == k and m and v[0].certified]

@@ -46,21 +46,31 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None
     ``e^{-alpha tau}`` and the phase winds with every unit of height, so a certificate can be
     out of reach; :class:`CertificateTooCostly` says so at once.  With ``max_seconds``, so
     does a walk predicted to take longer: twice the a-priori number of samples (the walk takes
-    1.7-2.1 times it on E-R networks, stars and grids) at the grid's time per sample.
-    Returns ``(winding, samples)``."""
+    1.7-2.1 times it on E-R networks, stars and grids) at the time per sample so far, checked
+    after each edge's grid, the left edge's first.  Returns ``(winding, samples)``."""
     import time
 
     alpha = box[0]
+    _, Xb, Yb = box
     t0 = time.perf_counter()
-    edges, estimate, npts = _sample_edges(evaluate, box, hmax)
-    predicted = 2.0 * estimate * (time.perf_counter() - t0) / max(npts, 1)
-    if max_seconds is not None and predicted > max_seconds:
-        _, Xb, Yb = box
-        raise CertificateTooCostly(
-            f"count_roots_right_of: the contour for alpha = {alpha:.6g} would take about {predicted:.3g} s "
-            f"(about {2 * estimate:.3g} samples; box [{alpha:.3g}, {Xb:.3g}] x [-{Yb:.3g}, {Yb:.3g}]), more than "
-            f"the {max_seconds:g} s of pinsym.spectrum.CERTIFY_MAX_SECONDS: verify=True certifies "
-            f"whatever it costs", {"alpha": alpha, "predicted_seconds": predicted, "estimate": estimate})
+
+    def check(estimate, done):
+        """Stop at once if the walk is predicted to take longer than ``max_seconds``: twice the
+        a-priori samples so far at the time per sample so far (after the left edge's grid, a
+        factorisation can take a second at n = 5000)."""
+        if max_seconds is None:
+            return
+        per = (time.perf_counter() - t0) / max(done, 1)
+        predicted = 2.0 * max(estimate, done) * per
+        if predicted > max_seconds:
+            raise CertificateTooCostly(
+                f"count_roots_right_of: the contour for alpha = {alpha:.6g} would take at least {predicted:.3g} s "
+                f"({per:.3g} s per sample, at least {2 * max(estimate, done):.3g} samples; box [{alpha:.3g}, "
+                f"{Xb:.3g}] x [-{Yb:.3g}, {Yb:.3g}]), more than the {max_seconds:g} s of "
+                f"pinsym.spectrum.CERTIFY_MAX_SECONDS: verify=True certifies whatever it costs",
+                {"alpha": alpha, "predicted_seconds": predicted, "seconds_per_sample": per, "estimate": estimate})
+
+    edges, estimate, npts = _sample_edges(evaluate, box, hmax, check)
     if estimate > max_points:
         _, Xb, Yb = box
         raise CertificateTooCostly(
@@ -93,24 +103,39 @@ def _wrap(x):
     return (x + np.pi) % (2 * np.pi) - np.pi
 
 
-def _sample_edges(evaluate, box, hmax):
+def _sample_edges(evaluate, box, hmax, check=None):
     """The uniform grids on the three edges of the upper half of the box.
 
-    Returns ``(edges, estimate, samples)``: per edge ``(start, direction, length, ts, phases,
-    steps)``, the a-priori number of samples the walk needs, and the samples taken."""
+    The left edge, next to the roots and usually the dearest, is sampled first; after each
+    edge ``check(estimate, samples)`` (if given) may stop the walk with its a-priori cost so
+    far.  Returns ``(edges, estimate, samples)``: per edge ``(start, direction, length, ts,
+    phases, steps)`` in the order of the walk, the a-priori number of samples the walk needs,
+    and the samples taken."""
     alpha, Xb, Yb = box
     corners = [complex(Xb, 0.0), complex(Xb, Yb), complex(alpha, Yb), complex(alpha, 0.0)]
-    edges, estimate, npts = [], 0.0, 0
-    for a, b in zip(corners[:-1], corners[1:]):
+    edges, estimate, npts = [None] * 3, 0.0, 0
+    grids = {i: np.linspace(0.0, abs(corners[i + 1] - corners[i]),
+                            max(2, int(np.ceil(abs(corners[i + 1] - corners[i]) / hmax))) + 1) for i in range(3)}
+    planned = sum(ts.size for ts in grids.values())
+    for i in (2, 0, 1):
+        a, b = corners[i], corners[i + 1]
         length = abs(b - a)
         u = (b - a) / length
-        ts = np.linspace(0.0, length, max(2, int(np.ceil(length / hmax))) + 1)
-        ph, hs = evaluate(a + ts * u)
+        ts = grids[i]
+        if check is not None and i == 2:  # one sample first: the whole grid may already be too dear
+            ph0, hs0 = evaluate(a + ts[:1] * u)
+            check(planned, 1)
+            ph1, hs1 = evaluate(a + ts[1:] * u)
+            ph, hs = np.concatenate([ph0, ph1]), np.concatenate([hs0, hs1])
+        else:
+            ph, hs = evaluate(a + ts * u)
         npts += ts.size
         # (the larger end step of each interval: a singular point next to one grid point costs
         # only O(log) refinements, a phase that winds all along the edge costs length / step)
         estimate += float(np.sum(np.diff(ts) / np.maximum(hs[:-1], hs[1:])))
-        edges.append((a, u, length, ts, ph, hs))
+        edges[i] = (a, u, length, ts, ph, hs)
+        if check is not None:
+            check(estimate, npts)
     return edges, estimate, npts
 
 
