@@ -57,10 +57,13 @@ from .errors import PinsymError
 __all__ = ["engine_call", "tick", "stage", "note", "Budget", "BudgetExceeded", "ONE_THREAD_BELOW",
            "blas_limit"]
 
-#: Networks with fewer nodes than this run the engine on one BLAS thread (dense LU of
-#: ``n <= 1000`` and the many ``n x 4`` solves are faster on one thread than on two on the
-#: 2-core reference machine; above it the dense factorisations gain from threads).
-ONE_THREAD_BELOW = 1000
+#: Networks with fewer nodes than this run the engine on one BLAS thread: on the 2-core
+#: reference machine the certified dominant root and verdict of a sparse E-R network (mean
+#: degree 3.4) took, one thread against two, 0.17 / 0.18 s at n = 100, 1.35 / 1.60 s at 300,
+#: 5.3 / 5.4 s at 600, 14.1 / 30.4 s at 1000 and 42.9 / 94.6 s at 1500
+#: (``python benchmarks/bench_threads.py``): the sparse factorisations and the many ``n x 4``
+#: solves lose from threads.  Above it (unmeasured) the caller's setting is kept.
+ONE_THREAD_BELOW = 2000
 
 _CURRENT = contextvars.ContextVar("pinsym_engine_call", default=None)
 
