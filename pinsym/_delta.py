@@ -402,6 +402,19 @@ class CharacteristicMatrix:
         """The larger delay."""
         return max(self.tau_r, self.tau_p)
 
+    def strong_components(self):
+        """``(count, labels)`` of the strongly connected components of the graph of ``A`` (link
+        ``j -> i`` where ``A_ij != 0``, self-loops ignored); kept on the kit (the pattern of
+        ``A`` does not change with the delays)."""
+        if getattr(self, "_scc", None) is None:
+            from scipy.sparse.csgraph import connected_components
+
+            S = sp.coo_matrix(self.A)
+            off = (S.row != S.col) & (S.data != 0)
+            G = sp.csr_matrix((np.ones(int(off.sum())), (S.col[off], S.row[off])), shape=(self.n, self.n))
+            self._scc = connected_components(G, directed=True, connection="strong")
+        return self._scc
+
     def zero_root_multiplicity(self):
         """How many times ``lam = 0`` is a root, for every delay: ``Delta(0) = L + cD`` does not
         depend on the delays and is singular exactly when ``c = 0`` or a source strongly connected
@@ -423,13 +436,9 @@ class CharacteristicMatrix:
         if not laplacian:
             self._zero_mult = int(LU(self.matrix(0.0)).singular) if self.n <= 5000 else 0
             return self._zero_mult
-        from scipy.sparse.csgraph import connected_components
-
         S = sp.coo_matrix(A)
         off = (S.row != S.col) & (S.data != 0)
-        # link j -> i when A_ij != 0
-        G = sp.csr_matrix((np.ones(int(off.sum())), (S.col[off], S.row[off])), shape=(self.n, self.n))
-        ncomp, labels = connected_components(G, directed=True, connection="strong")
+        ncomp, labels = self.strong_components()
         incoming = np.zeros(ncomp, dtype=bool)
         src, dst = S.col[off], S.row[off]
         cross = labels[src] != labels[dst]

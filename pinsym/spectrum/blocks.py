@@ -51,7 +51,6 @@ from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from ..errors import ConvergenceError
 from .lambert import _lambertw_log, _scalar_zeros
@@ -66,10 +65,7 @@ def _components(kit):
     Kept on the kit (the pattern of ``A`` does not change with the delays)."""
     if getattr(kit, "_components", False) is not False:
         return kit._components
-    S = sp.coo_matrix(kit.A)
-    off = (S.row != S.col) & (S.data != 0)
-    G = sp.csr_matrix((np.ones(int(off.sum())), (S.row[off], S.col[off])), shape=(kit.n, kit.n))
-    ncomp, labels = connected_components(G, directed=True, connection="strong")
+    ncomp, labels = kit.strong_components()
     if ncomp <= 1:
         out = None
     else:

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .._delta import LU
+from .._delta import LU, _times
 from ..errors import ConvergenceError
 from .lambert import _scalar_zeros
 from .winding import _inside
@@ -130,7 +130,7 @@ class _DelayFreeNormaliser:
             if np.any(d == 0):
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": lam})
-            return np.angle(d).sum(), _real_times(self._Q, self._qp(probes) / d[:, None])
+            return np.angle(d).sum(), _times(self._Q, self._qp(probes) / d[:, None])
         M = self._M + lam * (sp.identity(self.prob.n, format="csc") if sp.issparse(self._M) else np.eye(self.prob.n))
         G = LU(M)
         if G.singular:
@@ -169,13 +169,6 @@ class _DelayFreeNormaliser:
     def speed_many(self, z, hmin):
         """:meth:`speed` at the points ``z`` at once."""
         return np.zeros(len(z))
-
-
-def _real_times(Q, X):
-    """``Q @ X`` for a real ``Q`` and a complex ``X``, without converting ``Q`` to complex (which
-    numpy does on every product: an ``n x n`` complex copy, 7 ms at n = 960)."""
-    X = np.ascontiguousarray(X)
-    return (Q @ X.view(float).reshape(X.shape[0], -1)).view(complex).reshape(X.shape)
 
 
 def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
