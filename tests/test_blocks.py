@@ -125,3 +125,87 @@ def test_unstable_block_makes_the_network_unstable():
     assert ps.is_stable(net) is False
     assert ps.count_roots_right_of(net, 0.0) == 2  # W_0(-2), W_{-1}(-2): one pair right of 0
     assert Certificate(ps.spectrum._kit(net)).count(0.0).count == 2
+
+
+# ------------------------------------------------------------------------------ twins
+def _det_ratio_check(kit, lams):
+    """det Delta = det Delta_quotient * prod (scalar factor)^mult at the points ``lams``
+    (numpy slogdet of the dense matrices: independent of the factor code's own evaluations)."""
+    factors = blocks._factors(kit)
+    for lam in lams:
+        s0, l0 = np.linalg.slogdet(np.asarray(kit.matrix(lam).todense() if kit.sparse else kit.matrix(lam)))
+        s1, l1 = 1.0 + 0j, 0.0 + 0j
+        for f in factors:
+            if isinstance(f, blocks._Scalar):
+                v = lam + f.kk + f.cd * np.exp(-lam * f.tp)
+                s1 *= (v / abs(v)) ** f.mult
+                l1 += f.mult * np.log(abs(v))
+            else:
+                M = f.matrix(lam)
+                s, l = np.linalg.slogdet(np.asarray(M.todense() if f.sparse else M))
+                s1 *= s
+                l1 += l
+        assert abs(l0 - l1.real) <= 1e-10 * max(1.0, abs(l0))
+        assert abs(s0 - s1) <= 1e-9
+
+
+def test_star_leaves_are_twins_with_the_lambert_roots():
+    # 8 pinned leaves on a hub: the leaf factor lam + 1 + e^{-lam} seven times (mpmath's W_j(-1)),
+    # the 2-node quotient; checked against the whole 9x9 matrix's search and contour count
+    G = nx.star_graph(8)
+    net = ps.PinnedNetwork.from_graph(G, pinned=list(range(1, 9)), c=1.0, tau_r=0.2, tau_p=1.0)
+    kit = ps.spectrum._kit(net)
+    assert [t.tolist() for t in blocks._twins(kit)] == [list(range(1, 9))]
+    _det_ratio_check(kit, [0.3 + 0.7j, -1.2 + 4.0j, 2.0 - 0.5j])
+    roots = ps.rightmost_roots(net, 20, verify=True)
+    with mp.workdps(30):  # lam + 1 + e^{-lam} = 0: lam = -1 + W_j(-e)
+        w = [complex(-1 + mp.lambertw(-mp.e, j)) for j in range(-3, 3)]
+    for r in roots:
+        if r.multiplicity == 7:
+            assert min(abs(r.value - z) for z in w) <= 1e-13 * max(1.0, abs(r.value))
+    assert sum(r.multiplicity for r in roots if r.multiplicity == 7) >= 14
+    whole = _Search(kit).rightmost(20, verify="strict")
+    a = sorted(((r.value, r.multiplicity) for r in roots), key=lambda t: (-t[0].real, -t[0].imag))
+    b = sorted(((r.value, r.multiplicity) for r in whole), key=lambda t: (-t[0].real, -t[0].imag))
+    assert [m for _, m in a] == [m for _, m in b]
+    for (x, _), (y, _) in zip(a, b):
+        assert abs(x - y) <= 1e-9 * max(1.0, abs(y))  # (the whole-matrix search polishes a 7-fold root)
+    for alpha in (0.0, -0.5, -1.0, roots[-1].value.real - 0.01):
+        ps.spectrum.cache_clear()
+        assert ps.count_roots_right_of(net, alpha) == Certificate(kit).count(alpha).count, alpha
+
+
+def test_twins_need_equal_weights_pins_and_both_directions():
+    G = nx.star_graph(4)
+    G[0][2]["weight"] = 2.0  # leaf 2 differs: twins {1, 3, 4}
+    net = ps.PinnedNetwork.from_graph(G, pinned=[1, 2, 3], c=1.0, tau_r=0.2, tau_p=1.0)
+    assert [t.tolist() for t in blocks._twins(ps.spectrum._kit(net))] == [[1, 3]]  # 4 unpinned
+    # directed: 1 and 2 both fed by 0 and both feeding 3, a cycle through 3 -> 0: twins; 4 is fed
+    # by 0 but feeds 0 (other out-neighbour): not a twin of them
+    D = nx.DiGraph([(0, 1), (0, 2), (1, 3), (2, 3), (3, 0), (0, 4), (4, 0)])
+    dnet = ps.PinnedNetwork.from_graph(D, pinned=[0], c=2.0, tau_r=0.3, tau_p=0.4)
+    dkit = ps.spectrum._kit(dnet)
+    assert [t.tolist() for t in blocks._twins(dkit)] == [[1, 2]]
+    _det_ratio_check(dkit, [0.1 + 0.2j, -2.0 + 3.0j])
+    ps.spectrum.cache_clear()
+    roots = ps.rightmost_roots(dnet, 6, verify=True)
+    whole = _Search(dkit).rightmost(6, verify="strict")
+    assert len(roots) == len(whole)
+    for x, y in zip(roots, whole):
+        assert abs(x.value - y.value) <= 1e-10 * max(1.0, abs(y.value)) and x.multiplicity == y.multiplicity
+
+
+def test_complete_bipartite_twins_and_the_verdict():
+    # K_{3,5}, two nodes of the 5-side pinned: classes {0,1,2}, {3,4}, {5,6,7}; quotient of 3 nodes
+    G = nx.complete_bipartite_graph(3, 5)
+    net = ps.PinnedNetwork.from_graph(G, pinned=[3, 4], c=1.5, tau_r=0.5, tau_p=2.0)
+    kit = ps.spectrum._kit(net)
+    assert [t.tolist() for t in blocks._twins(kit)] == [[0, 1, 2], [3, 4], [5, 6, 7]]
+    q = blocks._factors(kit)[0]
+    assert q.n == 3
+    _det_ratio_check(kit, [0.05 + 0.3j, -0.7 + 2.5j])
+    for alpha in (0.0, -0.2, -0.6):
+        ps.spectrum.cache_clear()
+        assert ps.count_roots_right_of(net, alpha) == Certificate(kit).count(alpha).count, alpha
+    ps.spectrum.cache_clear()
+    assert ps.is_stable(net) == (Certificate(kit).count(0.0).count == 0)

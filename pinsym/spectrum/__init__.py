@@ -285,17 +285,18 @@ def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=No
 
 
 def _count(kit, alpha, certify_seconds=None):
-    """:func:`count_roots_right_of` of a kit: kept, summed over the blocks, or counted."""
+    """:func:`count_roots_right_of` of a kit: kept, summed over the factors of ``det Delta``
+    (:func:`~pinsym.spectrum.blocks._factors`), or counted."""
     memo = _memo.entry(kit)
     known = memo.count_right_of(alpha, kit.scale()) if not kit.zero_root_multiplicity() else None
     if known is not None:
         return known
-    blocks = _blocks._components(kit)
-    if blocks is None:
+    factors = _blocks._factors(kit)
+    if factors is None:
         count = _count_axis(Certificate(kit), alpha, max_seconds=certify_seconds).count
     else:
-        count = sum(_blocks._singleton_count(kit, int(b[0]), alpha) if _blocks._is_singleton(kit, b)
-                    else _count(_blocks._sub(kit, b), alpha, certify_seconds) for b in blocks)
+        count = sum(_blocks._scalar_count(f, alpha) if isinstance(f, _blocks._Scalar)
+                    else _count(f, alpha, certify_seconds) for f in factors)
     memo.counts[alpha] = count
     return count
 
@@ -342,21 +343,21 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
 
 
 def _is_stable(kit, verify):
-    """:func:`is_stable` of a kit: kept, block by block, or searched and counted."""
+    """:func:`is_stable` of a kit: kept, factor by factor, or searched and counted."""
     if kit.zero_root_multiplicity():
         return False
     memo = _memo.entry(kit)
     known = memo.count_right_of(0.0, kit.scale())
     if known is not None:  # a certified region reaches 0 (e.g. dominant_root was called first)
         return known == 0
-    blocks = _blocks._components(kit)
-    if blocks is not None:
-        for b in blocks:
-            if _blocks._is_singleton(kit, b):
-                r = _blocks._singleton_roots(kit, int(b[0]), 1)[0]
+    factors = _blocks._factors(kit)
+    if factors is not None:
+        for f in factors:
+            if isinstance(f, _blocks._Scalar):
+                r = _blocks._scalar_roots(f, 1)[0]
                 if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
                     return False
-            elif not _is_stable(_blocks._sub(kit, b), verify):
+            elif not _is_stable(f, verify):
                 return False
         return True
     roots = _rightmost(kit, 1, False, "all", "is_stable", {})
@@ -443,7 +444,7 @@ def _rightmost(kit, k, mode, scope, what, run):
         out = max(kept, key=lambda v: sum(r.certified for r in v)) if kept else None
     if out is None:
         with _run.engine_call(what, kit.n, **run):
-            if _blocks._components(kit) is not None:
+            if _blocks._factors(kit) is not None:
                 out = tuple(_rightmost_blocks(kit, k, mode, scope, what, memo))
             else:
                 out = tuple(_Search(kit, memo).rightmost(k, verify=mode, extra_discs=UNCERTIFIED_EXTRA_DISCS,
@@ -453,25 +454,26 @@ def _rightmost(kit, k, mode, scope, what, run):
 
 
 def _rightmost_blocks(kit, k, mode, scope, what, memo):
-    """:func:`_rightmost` of a network of several strongly connected components
-    (:mod:`~pinsym.spectrum.blocks`): the rightmost roots of each block (in closed form for one
-    node), merged.  A block of several nodes is asked for 1, 2, 4, ... up to ``k`` roots while
-    its known roots stop right of the ``k``-th root of the merged list (a block's further roots
-    can lie far left, out of the collocation's reach, when other blocks fill the ``k``).  A
-    root is certified when its block's is and every block's certified roots reach down to it
-    (then no block has a root right of it that is not in the lists)."""
-    blocks = _blocks._components(kit)
+    """:func:`_rightmost` of a network whose ``det Delta`` factors
+    (:func:`~pinsym.spectrum.blocks._factors`: several strongly connected components, or
+    twins): the rightmost roots of each factor (in closed form for one node), merged.  A
+    factor of several nodes is asked for 1, 2, 4, ... up to ``k`` roots while its known roots
+    stop right of the ``k``-th root of the merged list (a factor's further roots can lie far
+    left, out of the collocation's reach, when other factors fill the ``k``).  A root is
+    certified when its factor's is and every factor's certified roots reach down to it (then no
+    factor has a root right of it that is not in the lists)."""
+    factors = _blocks._factors(kit)
     lists, asked = [], []
-    for b in blocks:
-        if _blocks._is_singleton(kit, b):
-            lists.append(_blocks._singleton_roots(kit, int(b[0]), k))
+    for f in factors:
+        if isinstance(f, _blocks._Scalar):
+            lists.append(_blocks._scalar_roots(f, k))
             asked.append(None)
         else:
-            lists.append(_rightmost(_blocks._sub(kit, b), 1, mode, scope, what, {}))
+            lists.append(_rightmost(f, 1, mode, scope, what, {}))
             asked.append(1)
 
     def reach(rs, kb):
-        """Real part down to which the block's roots are all in ``rs`` (-inf: all of them)."""
+        """Real part down to which the factor's roots are all in ``rs`` (-inf: all of them)."""
         return -np.inf if sum(r.multiplicity for r in rs) < kb else min(r.value.real for r in rs)
 
     while True:
@@ -483,12 +485,14 @@ def _rightmost_blocks(kit, k, mode, scope, what, memo):
             break
         for i in more:
             asked[i] = min(2 * asked[i], k)
-            lists[i] = _rightmost(_blocks._sub(kit, blocks[i]), asked[i], mode, scope, what, {})
+            lists[i] = _rightmost(factors[i], asked[i], mode, scope, what, {})
     lines = []
-    for rs, kb in zip(lists, asked):
+    for f, rs, kb in zip(factors, lists, asked):
         cert = [r for r in rs if r.certified]
-        if len(cert) == len(rs) and sum(r.multiplicity for r in rs) < (k if kb is None else kb):
-            lines.append(-np.inf)  # every root of the block (one node unpinned, or no delay)
+        if kb is None and _blocks._scalar_complete(f):
+            lines.append(-np.inf)  # the one root of a factor without delay term
+        elif len(cert) == len(rs) and sum(r.multiplicity for r in rs) < (k if kb is None else kb):
+            lines.append(-np.inf)  # every root of the factor (one node unpinned, or no delay)
         else:
             lines.append(min((r.value.real for r in cert), default=np.inf))
     line = max(lines)

@@ -19,15 +19,36 @@ are known in closed form:
 
 So the search and the certificate run only on the blocks of two or more nodes, each a smaller,
 irreducible problem; a directed path, whose ``Delta`` is triangular (a Jordan chain for equal
-in-degrees), has every root in closed form.  Undirected connected networks are one block and
-take the generic path unchanged.
+in-degrees), has every root in closed form.
+
+An irreducible network (one block) can still fall apart by its **twins**: nodes ``i, j`` with the
+same in-degree, the same pinning, and equal rows and equal columns of ``A`` (structurally
+equivalent: the leaves of one hub, the two sides of a complete bipartite graph).  Then
+
+    Delta(lam) (e_i - e_j) = (lam + k_i + c d_i e^{-lam tau_p}) (e_i - e_j),
+
+and the vectors constant on each class of twins span an invariant subspace, on which ``Delta``
+acts as the *quotient* ``lam I + K_C - B e^{-lam tau_r} + c D_C e^{-lam tau_p}`` with
+``B_CD = sum_{j in D} A_ij`` (any ``i`` in ``C``).  In the basis of class indicators and
+differences ``Delta`` is block diagonal, so
+
+    det Delta(lam) = det Delta_quotient(lam) * prod_C (lam + k_C + c d_C e^{-lam tau_p})^{|C| - 1}:
+
+a class of ``m`` twins gives the closed-form roots of one node, each ``m - 1`` times, and one
+node of the quotient.  A star of 200 pinned leaves is a 2-node quotient and the Lambert W
+roots of a leaf with multiplicity 199 (the generic engine resolves that cluster by a contour
+that winds 199 times around each root).  Undirected connected networks without twins are one
+block and take the generic path unchanged.
 
 ===============================  ==================================================================
+:func:`_factors`                 the factors of ``det Delta`` (kits and :class:`_Scalar`), or ``None``
 :func:`_components`              the blocks of a kit (index arrays), or ``None`` if it is one block
+:func:`_twins`                   the classes of twins of a kit (index arrays of two nodes or more)
+:func:`_quotient`                the kit of the quotient by the classes of twins
 :func:`_sub`                     the kit of one block
-:func:`_singleton_roots`         the rightmost roots of a one-node block, in closed form
-:func:`_singleton_count`         the roots of a one-node block right of a line
-:func:`_merge`                   the roots of the blocks as the roots of the network
+:func:`_scalar_roots`            the rightmost roots of a one-node factor, in closed form
+:func:`_scalar_count`            the roots of a one-node factor right of a line
+:func:`_merge`                   the roots of the factors as the roots of the network
 ===============================  ==================================================================
 
 Examples
@@ -43,11 +64,24 @@ unpinned) give ``lam = -1`` twice, node 0 (in-degree 0, pinned) ``W_j(-c tau_p) 
 [[0], [1], [2]]
 >>> _singleton_roots(kit, 1, 1)[0].value, _singleton_roots(kit, 0, 1)[0].value.real
 ((-1+0j), -11.183255915896...)
+
+A star of four leaves, the leaves pinned: one class of four twins, a 2-node quotient (the leaf
+class, then the hub: ``B`` = one link from the hub to a leaf, four from the leaves to the hub)
+and the leaf's factor ``lam + 1 + e^{-lam}`` three times:
+
+>>> G = np.zeros((5, 5)); G[0, 1:] = G[1:, 0] = 1.0
+>>> star = CharacteristicMatrix.from_arrays(G.sum(axis=1), G, [0., 1., 1., 1., 1.], c=1.0, tau_r=0.2, tau_p=1.0)
+>>> [t.tolist() for t in _twins(star)]
+[[1, 2, 3, 4]]
+>>> q, leaf = _factors(star)
+>>> q.n, q.A.tolist(), leaf
+(2, [[0.0, 1.0], [4.0, 0.0]], _Scalar(kk=1.0, cd=1.0, tp=1.0, mult=3, node=1))
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -56,7 +90,91 @@ from ..errors import ConvergenceError
 from .lambert import _lambertw_log, _scalar_zeros
 from .results import Root
 
-__all__ = ["_components", "_sub", "_singleton_roots", "_singleton_count", "_merge"]
+__all__ = ["_factors", "_Scalar", "_components", "_twins", "_quotient", "_sub", "_scalar_roots",
+           "_scalar_count", "_singleton_roots", "_singleton_count", "_merge"]
+
+
+class _Scalar(NamedTuple):
+    """The factor ``(lam + kk + cd e^{-lam tp})^mult`` of ``det Delta`` (node ``node``: a block
+    of one node, ``mult = 1``, or a class of ``mult + 1`` twins)."""
+
+    kk: float
+    cd: float
+    tp: float
+    mult: int
+    node: int
+
+
+def _factors(kit):
+    """The factors of ``det Delta``: the blocks (:func:`_components`; one node: a
+    :class:`_Scalar`, else its kit), or for one block the quotient by its twins
+    (:func:`_twins`, :func:`_quotient`) and one :class:`_Scalar` per class; ``None`` when ``Delta``
+    does not factor (one block without twins).  Kept on the kit."""
+    if getattr(kit, "_factors", False) is not False:
+        return kit._factors
+    blocks = _components(kit)
+    if blocks is not None:
+        out = [_Scalar(*_scalar(kit, int(b[0])), 1, int(b[0])) if _is_singleton(kit, b) else _sub(kit, b)
+               for b in blocks]
+    else:
+        classes = _twins(kit)
+        out = None
+        if classes:
+            out = [_quotient(kit, classes)] + [_Scalar(*_scalar(kit, int(t[0])), int(t.size) - 1, int(t[0]))
+                                               for t in classes]
+    kit._factors = out
+    return out
+
+
+def _twins(kit):
+    """The classes of twins of ``kit`` (nodes with equal ``k``, ``d``, rows and columns of ``A``),
+    as sorted index arrays of two nodes or more, in order of their first node; ``[]`` if none."""
+    n = kit.n
+    if n < 3:
+        return []
+    A = kit.A
+    if sp.issparse(A):
+        R = sp.csr_matrix(A, copy=True)
+        R.sum_duplicates()
+        R.eliminate_zeros()
+        R.sort_indices()
+        C = R if kit.hermitian else sp.csr_matrix(R.T)
+        C.sort_indices()
+
+        def key(M, i):
+            a, b = M.indptr[i], M.indptr[i + 1]
+            return M.indices[a:b].tobytes() + b"|" + M.data[a:b].tobytes()
+    else:
+        R = np.ascontiguousarray(A)
+        C = R if kit.hermitian else np.ascontiguousarray(A.T)
+
+        def key(M, i):
+            return M[i].tobytes()
+    groups = {}
+    for i in range(n):
+        kk = (float(kit.k[i]), float(kit.d[i]), key(R, i), b"" if C is R else key(C, i))
+        groups.setdefault(kk, []).append(i)
+    return [np.array(g) for g in sorted((g for g in groups.values() if len(g) > 1), key=lambda g: g[0])]
+
+
+def _quotient(kit, classes):
+    """The kit of the quotient of ``kit`` by the classes of twins ``classes``: one node per class
+    (its first node's ``k`` and ``d``) and per other node, ``B_CD = sum_{j in D} A_ij``."""
+    from .._delta import CharacteristicMatrix
+
+    n = kit.n
+    label = np.full(n, -1)
+    for q, t in enumerate(classes):
+        label[t] = q
+    rest = np.flatnonzero(label < 0)
+    label[rest] = len(classes) + np.arange(rest.size)
+    reps = np.concatenate([np.array([t[0] for t in classes], dtype=int), rest])
+    P = sp.csr_matrix((np.ones(n), (np.arange(n), label)), shape=(n, reps.size))
+    A = kit.A
+    B = (sp.csr_matrix(A)[reps] @ P) if sp.issparse(A) else (np.asarray(A)[reps] @ P.toarray())
+    if not sp.issparse(A):
+        B = np.asarray(B)
+    return CharacteristicMatrix.from_arrays(kit.k[reps], B, kit.d[reps], kit.c, kit.tau_r, kit.tau_p)
 
 
 def _components(kit):
@@ -104,16 +222,32 @@ def _residual(lam, kk, cd, tp):
 
 
 def _singleton_roots(kit, i, count):
-    """The ``count`` rightmost roots of node ``i``'s factor (fewer if it has fewer: an unpinned
-    node has one), each a :class:`Root` marked certified (the Lambert W branches are all the
-    roots; those not taken lie further left), sorted by decreasing real part, ``Im > 0`` first."""
-    kk, cd, tp = _scalar(kit, i)
-    if cd == 0.0 or tp == 0.0:
+    """:func:`_scalar_roots` of node ``i``'s factor ``lam + k_i + c d_i e^{-lam tau_p}``."""
+    return _scalar_roots(_Scalar(*_scalar(kit, i), 1, i), count)
+
+
+def _singleton_count(kit, i, alpha):
+    """:func:`_scalar_count` of node ``i``'s factor ``lam + k_i + c d_i e^{-lam tau_p}``."""
+    return _scalar_count(_Scalar(*_scalar(kit, i), 1, i), alpha)
+
+
+def _scalar_complete(f):
+    """Whether the factor has one root (no delay term): the list of its roots is complete."""
+    return f.cd == 0.0 or f.tp == 0.0
+
+
+def _scalar_roots(f, count):
+    """The rightmost roots of the factor ``f`` (:class:`_Scalar`), with multiplicity ``f.mult``, until
+    ``count`` are counted with multiplicity (fewer if it has fewer: an unpinned node has one),
+    each a :class:`Root` marked certified (the Lambert W branches are all the roots; those not
+    taken lie further left), sorted by decreasing real part, ``Im > 0`` first."""
+    kk, cd, tp, m = f.kk, f.cd, f.tp, int(f.mult)
+    if _scalar_complete(f):
         lam = complex(-(kk + cd))
-        return [Root(lam, 0.0, 1, 0, "exact", True)]
+        return [Root(lam, 0.0, m, 0, "exact", True)]
     from scipy.special import lambertw
 
-    M = int(count) + 1
+    M = -(-int(count) // m) + 1
     branches = np.arange(-M - 1, M + 1)
     with np.errstate(over="ignore"):  # e^{k tp} overflows for k tp > 709: W from log x instead
         x = np.array([-cd * tp * np.exp(kk * tp)])
@@ -125,9 +259,9 @@ def _singleton_roots(kit, i, count):
     for lam in z[order]:
         if out and abs(lam - out[-1].value) <= 1e-13 * max(1.0, abs(lam)):
             # both real branches meet at the branch point c tp e^{k tp} = 1/e: a double root
-            out[-1] = replace(out[-1], multiplicity=out[-1].multiplicity + 1)
+            out[-1] = replace(out[-1], multiplicity=out[-1].multiplicity + m)
             continue
-        out.append(Root(complex(lam), _residual(lam, kk, cd, tp), 1, 0, "lambert-w", True))
+        out.append(Root(complex(lam), _residual(lam, kk, cd, tp), m, 0, "lambert-w", True))
     total, taken = 0, []
     for r in out:
         if total >= count and not (taken and taken[-1].value.imag > 0
@@ -138,13 +272,13 @@ def _singleton_roots(kit, i, count):
     return taken
 
 
-def _singleton_count(kit, i, alpha):
-    """How many roots of node ``i``'s factor lie right of ``alpha``; ``ConvergenceError`` if one
-    lies within rounding of the line (as for a contour through a root), except the exact zero
-    root of an unpinned node without in-links at ``alpha = 0`` (not counted, as in
-    :func:`~pinsym.spectrum.certificate._count_axis`)."""
-    kk, cd, tp = _scalar(kit, i)
-    if cd == 0.0 or tp == 0.0:
+def _scalar_count(f, alpha):
+    """How many roots of the factor ``f`` (:class:`_Scalar`) lie right of ``alpha``, with
+    multiplicity; ``ConvergenceError`` if one lies within rounding of the line (as for a
+    contour through a root), except the exact zero root of an unpinned node without in-links at
+    ``alpha = 0`` (not counted, as in :func:`~pinsym.spectrum.certificate._count_axis`)."""
+    kk, cd, tp, i = f.kk, f.cd, f.tp, f.node
+    if _scalar_complete(f):
         z = np.array([-(kk + cd)], dtype=complex)
     else:
         z = _scalar_zeros(kk, cd, tp, alpha - 1e-6 * (1.0 + abs(alpha)))
@@ -155,7 +289,7 @@ def _singleton_count(kit, i, alpha):
         raise ConvergenceError(
             f"count_roots_right_of: a characteristic root lies on the line Re lam = {alpha!r} "
             f"(lam = {complex(z[near][0]):.6g}, of node {i} alone); choose another alpha", {"alpha": alpha})
-    return int(np.count_nonzero(z.real > alpha))
+    return int(f.mult) * int(np.count_nonzero(z.real > alpha))
 
 
 def _merge(lists):
