@@ -11,7 +11,7 @@ criteria derived in SymPy and evaluated in mpmath, simulation, and the paper's f
 True
 """
 
-from .errors import (AssumptionError, ConvergenceError, HypothesisViolation, LaplacianError,
+from .errors import (AssumptionError, ConvergenceError, GraphFormatError, HypothesisViolation, LaplacianError,
                      ParameterError, PinnedSetError, PinsymError)
 from .model import PinnedNetwork
 from ._run import BudgetExceeded
@@ -23,10 +23,10 @@ from .criteria import (SinglePinBound, SinglePinCurve, gershgorin_delay_bound, l
 from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponent, simulate
 from .margins import Crossing, DelayMargin, delay_margin
 from .boundaries import StabilityBoundary, stability_boundary
-from .graphs import connected_gnp, pin_every, pin_random
+from .graphs import connected_gnp, pin_every, pin_random, read_edgelist
 from . import boundaries, charts, graphs, margins, paper, parallel, plotting, reproduce, sweeps
 
-__version__ = "0.1.0"
+__version__ = "0.1.0"  # the one place of the version (pyproject.toml reads it)
 
 __citation__ = """W. Lu and F. M. Atay, "Local pinning of networks of multi-agent systems with
 transmission and pinning delays", IEEE Transactions on Automatic Control."""
@@ -40,7 +40,7 @@ __all__ = [
     "small_c_coefficients", "small_c_estimate", "large_c_limit",
     "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",
     "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary",
-    "connected_gnp", "pin_every", "pin_random",
-    "PinsymError", "ParameterError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
+    "connected_gnp", "pin_every", "pin_random", "read_edgelist",
+    "PinsymError", "ParameterError", "GraphFormatError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
     "AssumptionError", "ConvergenceError", "CertificateTooCostly", "CertificateWarning", "BudgetExceeded",
 ]

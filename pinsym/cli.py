@@ -34,13 +34,23 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _build_parser():
+    from . import __version__
+
     p = _Parser(prog="pinsym", description="Stability of pinned networks with transmission and pinning delays.")
+    p.add_argument("--version", action="version", version=f"pinsym {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     a = sub.add_parser("analyze", help="rightmost roots, stability verdict and hypothesis (H) of one network")
     a.add_argument("--graph", required=True,
                    help="edge-list or GraphML file, or a built-in: ring:N, path:N, star:N, complete:N, "
                         "grid:RxC, karate, er:N:p:seed")
-    a.add_argument("--directed", action="store_true", help="read an edge-list file as directed (u v: v receives from u)")
+    a.add_argument("--directed", action="store_true",
+                   help="read an edge-list file as directed (u v: v receives from u); default undirected")
+    a.add_argument("--delimiter", default=None,
+                   help="field separator of an edge-list file (default: whitespace; e.g. ',' or '\\t' for "
+                        "labels with spaces)")
+    a.add_argument("--duplicates", choices=("sum", "error"), default="sum",
+                   help="an edge listed twice in an edge-list file (undirected: u v and v u too): add the weights "
+                        "(default, as for multigraphs; a note says which) or refuse")
     a.add_argument("--weight", default="weight", help="edge attribute holding weights (default: weight)")
     a.add_argument("--pinned", required=True, help="comma-separated pinned node labels, e.g. 0,5")
     a.add_argument("--c", type=float, required=True, help="pinning strength c >= 0")
@@ -77,27 +87,41 @@ def main(argv=None):
 
 
 # ------------------------------------------------------------------------------ analyze
-def _load_graph(spec, directed, weight):
+def _load_graph(spec, directed, weight, delimiter=None, duplicates="sum"):
+    """The graph of ``--graph`` and the notes to print about how it was read."""
     import networkx as nx
 
-    from .graphs import builtin_graph
+    from .graphs import builtin_graph, read_edgelist
 
     path = Path(spec)
     if not path.exists():
         if ":" in spec or spec.lower() == "karate":
-            return builtin_graph(spec)
+            return builtin_graph(spec), []
         raise PinsymError(f"graph: no such file or built-in graph: {spec!r}")
-    try:
-        if path.suffix.lower() in (".graphml", ".xml"):
+    if path.is_dir():
+        raise PinsymError(f"graph: {spec!r} is a directory, not a graph file")
+    notes = []
+    if path.suffix.lower() in (".graphml", ".xml"):
+        try:
             G = nx.read_graphml(path)
-        else:
-            create = nx.DiGraph if directed else nx.Graph
-            G = nx.read_weighted_edgelist(path, create_using=create) if weight else nx.read_edgelist(path, create_using=create)
-    except Exception as exc:  # networkx raises a variety of parse errors
-        raise PinsymError(f"graph: cannot read {spec!r}: {exc}") from None
-    if G.number_of_nodes() == 0:
-        raise PinsymError(f"graph: {spec!r} has no nodes")
-    return _integer_labels(G)
+        except Exception as exc:  # networkx and the XML parser raise a variety of errors
+            raise PinsymError(f"graph: cannot read {spec!r} as GraphML: {exc}") from None
+        if G.number_of_nodes() == 0:
+            raise PinsymError(f"graph: {spec!r} has no nodes")
+        return _integer_labels(G), notes
+    if delimiter is not None:
+        delimiter = delimiter.encode().decode("unicode_escape")  # '\t' typed on a shell
+    G = read_edgelist(path, directed=directed, delimiter=delimiter, weight=weight or None, duplicates=duplicates)
+    dups = G.graph.get("duplicate_edges", [])
+    if dups:
+        u, v, lines = dups[0]
+        flipped = G.graph.get("reversed_duplicates", 0)
+        notes.append(f"{len(dups)} edge(s) listed more than once, their weights added (first: {u} - {v}, "
+                     f"lines {', '.join(map(str, lines))})"
+                     + (f"; {flipped} listed both as 'u v' and 'v u', one edge in an undirected list: "
+                        "--directed reads the file as links u -> v" if flipped else "")
+                     + "; --duplicates error refuses them")
+    return G, notes
 
 
 def _integer_labels(G):
@@ -143,7 +167,9 @@ def _analyze(args):
     from . import spectrum
     from .spectrum import CertificateTooCostly, CertificateWarning, count_roots_right_of, rightmost_roots
 
-    G = _load_graph(args.graph, args.directed, args.weight)
+    G, notes = _load_graph(args.graph, args.directed, args.weight, args.delimiter, args.duplicates)
+    for note in notes:
+        print(f"pinsym: note: {note}", file=sys.stderr)
     pinned = _parse_pinned(args.pinned, G)
     net = PinnedNetwork.from_graph(G, pinned=pinned, c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
                                    weight=args.weight or None)
@@ -169,17 +195,33 @@ def _analyze(args):
     except (CertificateTooCostly, BudgetExceeded) as exc:
         n_rhp = sum(r.multiplicity for r in roots if r.value.real >= -tol)
         certified = n_rhp > 0  # a root found right of the axis is itself the evidence
+        count_certified = False  # ... of instability, but the count is only the roots found
         why_not = str(exc) + ("; --certify runs it anyway" if "CERTIFY_MAX_SECONDS" in str(exc) else "")
+    else:
+        count_certified = True
     elapsed = time.perf_counter() - t0
-    bad = net.unpinned_source_components()
+    bad = net.unpinned_source_components(labels=True)
     stable = n_rhp == 0
+    from . import __version__
+
+    def jlabel(u):
+        return u if isinstance(u, (int, str)) and not isinstance(u, bool) else str(u)
+
+    def jroot(r):
+        return {"re": r.value.real, "im": r.value.imag, "multiplicity": r.multiplicity,
+                "residual": r.residual, "certified": r.certified}
+
     result = {
-        "graph": args.graph, "n": net.n, "directed": G.is_directed(), "pinned": [str(p) for p in pinned],
+        "pinsym_version": __version__,
+        "graph": args.graph, "n": net.n, "directed": G.is_directed(), "pinned": [jlabel(p) for p in pinned],
+        "pinned_index": list(net.pinned),
         "c": net.c, "tau_r": net.tau_r, "tau_p": net.tau_p,
-        "roots": [{"re": r.value.real, "im": r.value.imag, "multiplicity": r.multiplicity,
-                   "residual": r.residual, "certified": r.certified} for r in roots],
-        "stable": stable, "certified": certified, "roots_in_closed_rhp": n_rhp, "zero_root_multiplicity": zero,
-        "hypothesis_H": not bad, "unpinned_source_components": bad, "seconds": round(elapsed, 3),
+        "dominant_root": jroot(dom), "decay_rate": -dom.value.real,
+        "roots": [jroot(r) for r in roots],
+        "stable": stable, "certified": certified, "roots_in_closed_rhp": n_rhp,
+        "roots_in_closed_rhp_certified": count_certified, "zero_root_multiplicity": zero,
+        "hypothesis_H": not bad, "unpinned_source_components": [[jlabel(u) for u in comp] for comp in bad],
+        "notes": notes, "seconds": round(elapsed, 3),
     }
     if why_not:
         result["not_certified_because"] = why_not
@@ -193,7 +235,12 @@ def _analyze(args):
     for i, r in enumerate(roots, 1):
         print(f"{i:>3}  {r.value.real:>22.15g}  {r.value.imag:>22.15g}  {r.multiplicity:>4}  "
               f"{r.residual:>9.1e}  {'yes' if r.certified else 'no'}")
-    print(f"roots in the closed right half-plane: {n_rhp}")
+    print(f"decay rate -Re lambda_1: {-dom.value.real:.12g}" + (" (negative: solutions grow)" if dom.value.real > 0
+                                                                  else "") + ("" if dom.certified else " (not certified)"))
+    if count_certified:
+        print(f"roots in the closed right half-plane: {n_rhp}")
+    else:
+        print(f"roots in the closed right half-plane: at least {n_rhp} (those found; not counted)")
     print("hypothesis (H): " + ("holds" if not bad else f"fails, unpinned source components {bad}"))
     if zero:
         verdict = (f"not stable: lam = 0 is an exact root of multiplicity {zero} "
@@ -202,8 +249,13 @@ def _analyze(args):
         verdict = "stable (certified: no root with Re >= 0)"
     elif stable:
         verdict = f"stable as far as the search sees (not certified: {why_not})"
+    elif count_certified:
+        verdict = f"unstable ({n_rhp} root(s) with Re >= 0)"
+    elif certified:
+        verdict = (f"unstable (certified by the root found with Re >= 0; at least {n_rhp} such root(s), "
+                   f"not counted: {why_not})")
     else:
-        verdict = f"unstable ({n_rhp} root(s) with Re >= 0{'' if certified else ', not certified'})"
+        verdict = f"unstable ({n_rhp} root(s) with Re >= 0, not certified)"
     print("verdict: " + verdict)
     return 0
 

@@ -14,6 +14,7 @@ True
 __all__ = [
     "PinsymError",
     "ParameterError",
+    "GraphFormatError",
     "LaplacianError",
     "PinnedSetError",
     "HypothesisViolation",
@@ -30,6 +31,10 @@ class ParameterError(PinsymError):
     """A scalar parameter (``c``, ``tau_r``, ``tau_p``, ``k``, ``dps``, ...) is invalid."""
 
 
+class GraphFormatError(PinsymError):
+    """A graph file cannot be read as it stands: the message names the file, the line and its content."""
+
+
 class LaplacianError(PinsymError):
     """The matrix given as ``L`` is not a valid (weighted, possibly directed) Laplacian."""
 
@@ -44,12 +49,16 @@ class HypothesisViolation(PinsymError):
     Attributes
     ----------
     components : list of list of int
-        The strongly connected components without incoming links that contain no pinned node.
+        The strongly connected components without incoming links that contain no pinned node
+        (node indices).
+    labels : list of list
+        The same components by node label (equal to ``components`` for a network without labels).
     """
 
-    def __init__(self, message, components=()):
+    def __init__(self, message, components=(), labels=None):
         super().__init__(message)
         self.components = [sorted(int(i) for i in comp) for comp in components]
+        self.labels = [list(comp) for comp in labels] if labels is not None else [list(c) for c in self.components]
 
 
 class AssumptionError(PinsymError):

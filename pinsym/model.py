@@ -139,6 +139,11 @@ class PinnedNetwork:
         if len(nodes) == 0:
             raise LaplacianError("G: the graph has no nodes")
         index = {u: i for i, u in enumerate(nodes)}
+        if len(index) != len(nodes):
+            dup = next(u for u in nodes if nodes.count(u) > 1)
+            raise ParameterError(f"nodelist: node {dup!r} is listed more than once")
+        if weight is not None:
+            _check_weights(G, weight)
         try:
             W = nx.to_scipy_sparse_array(G, nodelist=nodes, weight=weight, format="csr", dtype=float)
         except nx.NetworkXError as exc:
@@ -146,9 +151,6 @@ class PinnedNetwork:
         W = sp.csr_matrix(W)
         W.setdiag(0.0)
         W.eliminate_zeros()
-        if W.nnz and (not np.all(np.isfinite(W.data)) or W.data.min() < 0):
-            bad = W.data[~np.isfinite(W.data) | (W.data < 0)][0]
-            raise LaplacianError(f"weight: edge weights must be finite and >= 0, got {bad!r}")
         Ain = W.T.tocsr() if G.is_directed() else W  # A[v, u] = weight of u -> v
         Lmat = sp.diags(np.asarray(Ain.sum(axis=1)).ravel()) - Ain
         n = len(nodes)
@@ -157,8 +159,14 @@ class PinnedNetwork:
         Lmat = sp.csr_matrix(Lmat) if sparse else Lmat.toarray()
         pins = []
         for u in pinned if not isinstance(pinned, (str, bytes)) else [pinned]:
-            if u not in index:
+            try:
+                known = u in index
+            except TypeError:  # an unhashable label
+                known = False
+            if not known:
                 raise PinnedSetError(f"pinned: node {u!r} is not in the graph")
+            if index[u] in pins:
+                raise PinnedSetError(f"pinned: node {u!r} is listed more than once")
             pins.append(index[u])
         return cls(Lmat, pins, c, tau_r, tau_p, nodes=nodes)
 
@@ -278,14 +286,33 @@ class PinnedNetwork:
                 f"tau_r={self._tau_r!r}, tau_p={self._tau_p!r})")
 
     # ------------------------------------------------------------------ hypothesis (H)
-    def source_components(self):
+    @property
+    def has_labels(self):
+        """Whether the nodes carry labels of their own (:meth:`from_graph`, or ``nodes=``)."""
+        return self._nodes is not None
+
+    def label(self, i):
+        """The label of node index ``i`` (the index itself without labels)."""
+        return self.nodes[int(i)]
+
+    def source_components(self, *, labels=False):
         """Strongly connected components of the graph that receive no link from outside.
+
+        Parameters
+        ----------
+        labels : bool
+            Give the nodes by their labels (:attr:`nodes`) instead of their indices.
 
         Returns
         -------
-        list of list of int
-            Each component as a sorted list of node indices, ordered by smallest index.
+        list of list
+            Each component as a sorted list of node indices (or their labels, in the order of
+            the indices), ordered by smallest index.
         """
+        comps = self._source_components()
+        return [[self.label(i) for i in comp] for comp in comps] if labels else comps
+
+    def _source_components(self):
         n = self.n
         S = sp.coo_matrix(self._L)
         off = (S.row != S.col) & (S.data != 0)
@@ -299,10 +326,12 @@ class PinnedNetwork:
         comps = [np.flatnonzero(labels == k).tolist() for k in range(ncomp) if not has_incoming[k]]
         return sorted(comps, key=lambda comp: comp[0])
 
-    def unpinned_source_components(self):
-        """Source components (see :meth:`source_components`) that contain no pinned node."""
+    def unpinned_source_components(self, *, labels=False):
+        """Source components (see :meth:`source_components`) that contain no pinned node;
+        ``labels=True`` gives their nodes by label."""
         pins = set(self._pinned)
-        return [comp for comp in self.source_components() if not pins.intersection(comp)]
+        comps = [comp for comp in self._source_components() if not pins.intersection(comp)]
+        return [[self.label(i) for i in comp] for comp in comps] if labels else comps
 
     def satisfies_H(self):
         """Whether hypothesis (H) holds: every source strongly connected component is pinned."""
@@ -320,10 +349,11 @@ class PinnedNetwork:
         """
         bad = self.unpinned_source_components()
         if bad:
-            shown = bad if len(bad) <= 10 else bad[:10] + ["..."]
+            named = self.unpinned_source_components(labels=self.has_labels)
+            shown = named if len(named) <= 10 else named[:10] + ["..."]
             raise HypothesisViolation(
                 f"hypothesis (H) fails: {len(bad)} strongly connected component(s) without "
-                f"incoming links have no pinned node: {shown}", bad)
+                f"incoming links have no pinned node: {shown}", bad, labels=named)
 
 
 # ---------------------------------------------------------------------- validation helpers
@@ -390,6 +420,21 @@ def _validate_laplacian(L):
         raise LaplacianError(f"L: rows of a Laplacian sum to zero, but row {i} sums to {rowsum[i]!r} "
                              f"(tolerance {tol:.3g})")
     return M
+
+
+def _check_weights(G, weight):
+    """Every edge weight of ``G`` a finite real number ``>= 0`` (missing: 1), or a
+    :class:`LaplacianError` that names the edge and the value."""
+    import math
+
+    arrow = "->" if G.is_directed() else "-"
+    for u, v, w in G.edges(data=weight, default=1.0):
+        if isinstance(w, (bool, np.bool_)) or not isinstance(w, numbers.Real):
+            raise LaplacianError(f"weight: edge {u!r} {arrow} {v!r} has {weight}={w!r} ({type(w).__name__}); "
+                                 "expected a real number >= 0")
+        if not (math.isfinite(float(w)) and float(w) >= 0):
+            raise LaplacianError(f"weight: edge {u!r} {arrow} {v!r} has {weight}={float(w)!r}; "
+                                 "edge weights must be finite and >= 0")
 
 
 def _diag(v, sparse):

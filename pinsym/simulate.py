@@ -27,6 +27,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ._repr import short_repr
 from . import _validate as _v
 from ._integrator import GRID_RTOL, History, Stepper
 from .errors import ConvergenceError, ParameterError
@@ -37,8 +38,12 @@ __all__ = ["Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "d
 #: Largest number of output values (``len(t) * n``) that :func:`simulate` allocates.
 MAX_OUTPUT_VALUES = 200_000_000
 
+#: Largest number of steps that :func:`simulate` takes (checked before any work; at the
+#: 6 10^4 steps per second measured for a 6-node ring this is about 6 minutes).
+MAX_STEPS = 20_000_000
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, repr=False)
 class Trajectory:
     """A simulated solution in the original coordinates.
 
@@ -69,7 +74,7 @@ class Trajectory:
         return np.linalg.norm(self.x - self.s, axis=1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class LyapunovEstimate:
     """The largest Lyapunov exponent of the model, eq. (LE).
 
@@ -202,7 +207,8 @@ def simulate(net, t_end, dt=None, history=None, s=0.0, store_every=1):
     ParameterError
         If ``t_end``, ``dt``, ``s`` or ``store_every`` is invalid, if ``dt`` exceeds a positive
         delay, if ``history`` (or a value it returns) has the wrong shape or is not finite,
-        or if the output would exceed :data:`MAX_OUTPUT_VALUES` values.
+        or if the output would exceed :data:`MAX_OUTPUT_VALUES` values or the integration
+        :data:`MAX_STEPS` steps (both checked before any memory or work is spent).
 
     Notes
     -----
@@ -255,12 +261,18 @@ def simulate(net, t_end, dt=None, history=None, s=0.0, store_every=1):
     dt = _check_dt(net, dt)
     hist = History(history, net.n, s, default=1.0)
     nsteps = max(1, math.ceil(t_end / dt * (1 - GRID_RTOL)))
+    if nsteps > MAX_STEPS:
+        raise ParameterError(f"t_end: {t_end!r} takes {nsteps:.3g} steps of dt = {dt:g}, more than "
+                             f"pinsym.simulate.MAX_STEPS = {MAX_STEPS:.3g}; shorten t_end, raise dt, or raise "
+                             "MAX_STEPS")
+    kept = nsteps // store_every + 1 + (nsteps % store_every != 0)  # (checked before anything is allocated)
+    if kept * net.n > MAX_OUTPUT_VALUES:
+        raise ParameterError(f"store_every: {store_every} keeps {kept} x {net.n} values (t_end = {t_end!r}, "
+                             f"dt = {dt:g}), more than pinsym.simulate.MAX_OUTPUT_VALUES = {MAX_OUTPUT_VALUES}; "
+                             f"increase store_every to at least {-(-nsteps * net.n // MAX_OUTPUT_VALUES) + 1}")
     keep = np.arange(0, nsteps + 1, store_every)
     if keep[-1] != nsteps:
         keep = np.append(keep, nsteps)
-    if keep.size * net.n > MAX_OUTPUT_VALUES:
-        raise ParameterError(f"store_every: {store_every} keeps {keep.size} x {net.n} values, more than "
-                             f"{MAX_OUTPUT_VALUES}; increase store_every")
     xs = np.empty((keep.size, net.n))
     stepper = Stepper(net, dt, hist)
     xs[0] = stepper.y + s
@@ -496,3 +508,9 @@ def _check_dt(net, dt):
         raise ParameterError(f"dt: {dt!r} exceeds the smallest positive delay {min(taus)!r}; the method "
                              f"of steps needs dt <= min(tau_r, tau_p) over the positive delays")
     return dt
+
+
+# results print short: arrays by shape and range (pinsym._repr)
+for _cls in (Trajectory, LyapunovEstimate):
+    _cls.__repr__ = short_repr
+del _cls

@@ -120,7 +120,7 @@ def tau_p_star(net, dps=None):
         raise AssumptionError("Proposition 1 needs at least one pinned node; got pinned = ()")
     if not net.satisfies_H():
         raise AssumptionError("Proposition 1 needs hypothesis (H): the source components "
-                              f"{net.unpinned_source_components()} have no pinned node")
+                              f"{net.unpinned_source_components(labels=net.has_labels)} have no pinned node")
     degrees = sorted({float(net.degrees[i]) for i in net.pinned})
     vals = [gershgorin_delay_bound(net.c, d, dps=dps) for d in degrees]
     return min(vals)

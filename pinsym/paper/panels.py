@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..criteria import large_c_limit, small_c_coefficients
 from ..errors import ParameterError
 from ..parallel import memoised_map
@@ -65,7 +66,7 @@ _CACHE_SIZE = 256
 _CACHE = OrderedDict()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class SmallCPanel:
     """One panel of Fig. Fig4_small_c: the estimates, the Lyapunov exponent and the exact root.
 
@@ -118,7 +119,7 @@ class SmallCPanel:
     multiplicity: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class LargeCPanel:
     """Fig. Fig5: the dominant root along large pinning strengths and its limit ``mu*``.
 
@@ -413,3 +414,7 @@ def _values(name, values):
     return vals
 
 
+# results print short: arrays by shape and range (pinsym._repr)
+for _cls in (SmallCPanel, LargeCPanel):
+    _cls.__repr__ = short_repr
+del _cls

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from .. import _validate as _v
 from ..criteria import gershgorin_delay_bound, lambert_w_roots
 from ..errors import ParameterError
@@ -65,7 +66,7 @@ def degree_l_network(kind, l, c=1.0, tau_r=0.0, tau_p=0.0):
     return PinnedNetwork.from_graph(builtin_graph(spec), pinned=[0], c=c, tau_r=tau_r, tau_p=tau_p)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class MarginRow:
     """One row of :func:`gershgorin_margin_table`: ``ratio = exact / H``."""
 
@@ -106,7 +107,7 @@ def gershgorin_margin_table(cases):
     return rows
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class LambertComparison:
     """Result of :func:`lambert_engine_comparison`.
 
@@ -188,3 +189,8 @@ def lambert_engine_comparison(net, k=12, branches=range(-3, 4)):
                              distance=tuple(dist), rightmost_lambert=right,
                              lambert_stable=bool(right.real < 0), engine_stable=is_stable(net))
 
+
+# results print short: arrays by shape and range (pinsym._repr)
+for _cls in (MarginRow, LambertComparison):
+    _cls.__repr__ = short_repr
+del _cls
