@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -35,6 +36,12 @@ from ._march import march_margin
 from .errors import ConvergenceError, ParameterError
 from .model import PinnedNetwork
 from .parallel import map_tasks
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from concurrent.futures import Executor
+
+    from numpy.typing import ArrayLike
 
 __all__ = ["StabilityBoundary", "stability_boundary"]
 
@@ -96,8 +103,10 @@ class StabilityBoundary:
         return stability_chart(self, bounds=bounds, ax=ax, **kw)
 
 
-def stability_boundary(make_net, cs, parameter="tau_p", executor=None, progress=False, *,
-                       start=None, upper=None, delta=VERIFY_DELTA):
+def stability_boundary(make_net: Callable[[float], PinnedNetwork], cs: ArrayLike, parameter: str = "tau_p",
+                       executor: Executor | str | None = None, progress: bool = False, *,
+                       start: str | None = None, upper: float | None = None,
+                       delta: float = VERIFY_DELTA) -> StabilityBoundary:
     """The exact stability boundary ``tau*(x)``: the delay margin of ``make_net(x)`` for every ``x``.
 
     Parameters

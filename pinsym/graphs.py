@@ -13,6 +13,8 @@ Examples
 
 from __future__ import annotations
 
+import os
+
 import networkx as nx
 import numpy as np
 
@@ -33,7 +35,7 @@ BUILTIN_GRAPHS = {
 }
 
 
-def connected_gnp(n, p, seed=0, max_tries=100_000):
+def connected_gnp(n: int, p: float, seed: int = 0, max_tries: int = 100_000) -> tuple[nx.Graph, int]:
     """A connected Erdos-Renyi graph ``G(n, p)``: the first draw, over seeds ``seed, seed + 1, ...``,
     that is connected.
 
@@ -94,14 +96,52 @@ def connected_gnp(n, p, seed=0, max_tries=100_000):
     raise ParameterError(f"p: no connected G({n}, {p}) in {max_tries} draws from seed {seed}; p is too small")
 
 
-def pin_every(n, step, offset=0):
-    """Every ``step``-th node, starting at ``offset``: ``[offset, offset + step, ...]``."""
+def pin_every(n: int, step: int, offset: int = 0) -> list[int]:
+    """Every ``step``-th node, starting at ``offset``: ``[offset, offset + step, ...]``.
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes, ``>= 0``.
+    step : int
+        Spacing, ``>= 1``.
+    offset : int
+        First node, ``>= 0``.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    ParameterError
+        If an argument is not an integer in its range.
+    """
     step = _v.integer("step", step, minimum=1)
     return list(range(_v.integer("offset", offset, minimum=0), _v.integer("n", n, minimum=0), step))
 
 
-def pin_random(n, fraction, seed=0):
-    """``round(fraction * n)`` distinct nodes drawn uniformly with ``numpy.random.default_rng(seed)``, sorted."""
+def pin_random(n: int, fraction: float, seed: int | np.random.Generator = 0) -> list[int]:
+    """``round(fraction * n)`` distinct nodes drawn uniformly with ``numpy.random.default_rng(seed)``, sorted.
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes, ``>= 0``.
+    fraction : float
+        Fraction of the nodes to pin, in ``[0, 1]``.
+    seed : int or numpy.random.Generator
+        Seed of the draw.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    ParameterError
+        If ``n`` is not an integer ``>= 0`` or ``fraction`` is outside ``[0, 1]``.
+    """
     n = _v.integer("n", n, minimum=0)
     if not 0.0 <= _v.real("fraction", fraction) <= 1.0:
         raise ParameterError(f"fraction: expected a number in [0, 1], got {fraction!r}")
@@ -153,7 +193,8 @@ def builtin_graph(spec):
     raise ParameterError(f"graph: unknown built-in {spec!r}; known: {', '.join(BUILTIN_GRAPHS)}")
 
 
-def read_edgelist(path, *, directed=False, delimiter=None, weight="weight", duplicates="sum"):
+def read_edgelist(path: str | os.PathLike, *, directed: bool = False, delimiter: str | None = None,
+                  weight: str | None = "weight", duplicates: str = "sum") -> nx.Graph:
     """Read a weighted edge list: one edge per line, ``u v [w] [{data}]``.
 
     Parameters

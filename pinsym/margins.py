@@ -73,7 +73,8 @@ METHODS = ("auto", "march", "sweep")
 AUTO_METHOD = "march"
 
 
-def delay_margin(net, parameter="tau_p", method="auto", *, max_seconds=None, progress=False, **options):
+def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "auto", *,
+                 max_seconds: float | None = None, progress: bool = False, **options: object) -> DelayMargin:
     """The exact delay margin: the smallest delay at which ``net`` stops being asymptotically stable.
 
     The delay ``parameter`` (``tau_p`` by default, or ``tau_r``) varies from 0; the other

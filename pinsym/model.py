@@ -34,10 +34,18 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from typing import TYPE_CHECKING
+
 from . import _validate as _v
 from .errors import HypothesisViolation, LaplacianError, ParameterError, PinnedSetError
 
 __all__ = ["PinnedNetwork", "LAPLACIAN_RTOL"]
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+
+    import networkx as nx
+    from numpy.typing import ArrayLike
 
 #: Relative tolerance for the zero row sums of a Laplacian: a row may sum to at most
 #: ``LAPLACIAN_RTOL * max(1, max_i |L_ii|)`` in absolute value (rounding of weights
@@ -61,6 +69,9 @@ class PinnedNetwork:
         Pinning strength, ``c >= 0``.
     tau_r, tau_p : float
         Transmission and pinning delays, ``>= 0``.
+    nodes : sequence, optional
+        Labels of the nodes, in index order (:meth:`from_graph` sets the graph's labels);
+        results and messages speak of nodes by these labels where they can.
 
     Raises
     ------
@@ -85,7 +96,8 @@ class PinnedNetwork:
 
     __slots__ = ("_L", "_pinned", "_c", "_tau_r", "_tau_p", "_nodes", "__dict__")
 
-    def __init__(self, L, pinned=(), c=1.0, tau_r=0.0, tau_p=0.0, *, nodes=None):
+    def __init__(self, L: ArrayLike | sp.spmatrix, pinned: Iterable[int] = (), c: float = 1.0,
+                 tau_r: float = 0.0, tau_p: float = 0.0, *, nodes: Sequence | None = None) -> None:
         L = _validate_laplacian(L)
         n = L.shape[0]
         object.__setattr__(self, "_L", L)
@@ -101,8 +113,9 @@ class PinnedNetwork:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_graph(cls, G, pinned=(), c=1.0, tau_r=0.0, tau_p=0.0, *, weight="weight",
-                   nodelist=None, sparse=None):
+    def from_graph(cls, G: nx.Graph, pinned: Iterable = (), c: float = 1.0, tau_r: float = 0.0,
+                   tau_p: float = 0.0, *, weight: str | None = "weight", nodelist: Sequence | None = None,
+                   sparse: bool | None = None) -> PinnedNetwork:
         """Build the network of a networkx ``Graph`` or ``DiGraph``.
 
         Parameters
@@ -123,6 +136,22 @@ class PinnedNetwork:
             ``nodelist[i]``.
         sparse : bool, optional
             Keep ``L`` as scipy.sparse CSR; default: sparse when ``n > 1000``.
+
+        Returns
+        -------
+        PinnedNetwork
+            With ``nodes`` the labels of ``G`` (in ``nodelist`` order).
+
+        Raises
+        ------
+        ParameterError
+            If ``G`` is not a networkx graph, ``nodelist`` is invalid, or ``c``, ``tau_r``,
+            ``tau_p`` are invalid.
+        LaplacianError
+            If the graph has no nodes, or a weight is not a finite real number ``>= 0`` (the
+            edge is named).
+        PinnedSetError
+            If a pinned label is not a node of ``G`` or is listed twice.
 
         Examples
         --------
@@ -170,8 +199,25 @@ class PinnedNetwork:
             pins.append(index[u])
         return cls(Lmat, pins, c, tau_r, tau_p, nodes=nodes)
 
-    def replace(self, **changes):
+    def replace(self, **changes: object) -> PinnedNetwork:
         """Return a copy with some of ``L, pinned, c, tau_r, tau_p`` replaced (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values of ``L``, ``pinned`` (indices), ``c``, ``tau_r``, ``tau_p``.  The node
+            labels are kept unless ``L`` changes.
+
+        Returns
+        -------
+        PinnedNetwork
+
+        Raises
+        ------
+        ParameterError
+            For an unknown name, or an invalid ``c``, ``tau_r`` or ``tau_p``.
+        LaplacianError, PinnedSetError
+            For an invalid ``L`` or ``pinned``, as in :class:`PinnedNetwork`.
 
         >>> import numpy as np
         >>> net = PinnedNetwork(np.array([[1., -1.], [-1., 1.]]), pinned=[0], c=1.0)

@@ -21,6 +21,8 @@ Examples
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -33,6 +35,13 @@ from ._integrator import GRID_RTOL, History, Stepper
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt"]
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from numpy.typing import ArrayLike
+
+    from .model import PinnedNetwork
 
 
 #: Largest number of output values (``len(t) * n``) that :func:`simulate` allocates.
@@ -120,7 +129,7 @@ class LyapunovEstimate:
 
 
 # ---------------------------------------------------------------------- public functions
-def default_dt(net):
+def default_dt(net: PinnedNetwork) -> float:
     """The default step of :func:`simulate` and :func:`lyapunov_exponent`.
 
     Parameters
@@ -136,6 +145,11 @@ def default_dt(net):
         is a common divisor of the positive delays, so that every delay is a whole number
         of steps.  If the two delays have no common divisor ``g >= h0 / 4`` (ratio not a
         fraction with denominator <= 1000), only ``tau_min`` is divided exactly.
+
+    Raises
+    ------
+    ParameterError
+        If ``net`` is not a :class:`~pinsym.model.PinnedNetwork`.
 
     Notes
     -----
@@ -155,6 +169,7 @@ def default_dt(net):
     >>> default_dt(net)        # h0 = min(0.1 / (2 + 1), 0.3 / 10) = 0.03; g = 0.1 divides both: 0.1 / 4
     0.025
     """
+    _check_net(net)
     taus = [t for t in (net.tau_r, net.tau_p) if t > 0]
     rate = float(np.max(net.degrees)) + (net.c if net.m else 0.0)
     bounds = []
@@ -176,7 +191,9 @@ def default_dt(net):
     return base / math.ceil(base / h0 * (1 - GRID_RTOL))
 
 
-def simulate(net, t_end, dt=None, history=None, s=0.0, store_every=1):
+def simulate(net: PinnedNetwork, t_end: float, dt: float | None = None,
+             history: float | ArrayLike | Callable | None = None, s: float = 0.0,
+             store_every: int = 1) -> Trajectory:
     """Integrate the pinned network with delays from a given history.
 
     Parameters
@@ -295,8 +312,10 @@ def simulate(net, t_end, dt=None, history=None, s=0.0, store_every=1):
     return Trajectory(t=t, x=xs, dt=dt, s=s)
 
 
-def lyapunov_exponent(net, t_end=None, dt=None, *, seed=0, rtol=1e-3, atol=1e-4, discard=0.5,
-                      batches=16, t_max=None, max_steps=2_000_000, strict=True):
+def lyapunov_exponent(net: PinnedNetwork, t_end: float | None = None, dt: float | None = None, *,
+                      seed: int | np.random.Generator = 0, rtol: float = 1e-3, atol: float = 1e-4,
+                      discard: float = 0.5, batches: int = 16, t_max: float | None = None,
+                      max_steps: int = 2_000_000, strict: bool = True) -> LyapunovEstimate:
     """Largest Lyapunov exponent of the model, eq. (LE) of the paper.
 
     Parameters

@@ -14,6 +14,8 @@ References
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import mpmath as mp
 
 from .. import _validate as _v
@@ -22,12 +24,17 @@ from ..errors import AssumptionError, ConvergenceError
 
 __all__ = ["gershgorin_delay_bound", "tau_p_star", "GERSHGORIN_SCAN"]
 
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from ..model import PinnedNetwork
+
 
 #: Scan points of the Gershgorin band (only seeds: every discrete local minimum is refined).
 GERSHGORIN_SCAN = 96
 
 
-def gershgorin_delay_bound(c, l, dps=None):
+def gershgorin_delay_bound(c: float, l: float, dps: int | None = None) -> float | mp.mpf:
     """``H(c, l)``: the smallest ``tau > 0`` at which ``min_omega F(omega, c, l, tau) = 0``.
 
     Parameters
@@ -92,7 +99,7 @@ def gershgorin_delay_bound(c, l, dps=None):
         return +H
 
 
-def tau_p_star(net, dps=None):
+def tau_p_star(net: PinnedNetwork, dps: int | None = None) -> float | mp.mpf:
     """Proposition 1's ``tau_p^*``: ``min_{i pinned} H(c, L_ii)``; stable for ``tau_p < tau_p^*``.
 
     Parameters
@@ -100,6 +107,11 @@ def tau_p_star(net, dps=None):
     net : PinnedNetwork
     dps : int, optional
         As in :func:`gershgorin_delay_bound`.
+
+    Returns
+    -------
+    float or mpmath.mpf
+        ``tau_p^*`` (an ``mpf`` when ``dps`` is given).
 
     Raises
     ------

@@ -13,6 +13,8 @@ References
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import mpmath as mp
 import numpy as np
 import scipy.special
@@ -24,8 +26,14 @@ from ._common import dense_A
 
 __all__ = ["lambert_w_roots"]
 
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
-def lambert_w_roots(net, branches=range(-3, 4), dps=None):
+    from ..model import PinnedNetwork
+
+
+def lambert_w_roots(net: PinnedNetwork, branches: Iterable[int] = range(-3, 4),
+                    dps: int | None = None) -> np.ndarray:
     """Characteristic roots ``lam = W_k(mu tau e^{l tau}) / tau - l`` (Proposition single_pin_thm2).
 
     For ``tau_r = tau_p = tau`` and ``L_ii = l`` for all ``i``,

@@ -18,13 +18,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from typing import TYPE_CHECKING
+
 from ..errors import AssumptionError, ParameterError
 from ._common import dense_A, dense_L, left_perron
 
 __all__ = ["small_c_slope", "small_c_coefficients", "small_c_estimate", "large_c_limit"]
 
+if TYPE_CHECKING:
+    import mpmath
 
-def small_c_coefficients(net):
+    from ..model import PinnedNetwork
+
+
+def small_c_coefficients(net: PinnedNetwork) -> tuple[float, float]:
     """``(lambda_1^1, lambda_1^2)``: ``lambda_1(c) = lambda_1^1 c + lambda_1^2 c**2 + O(c**3)``.
 
     ``lambda_1^1 = -psi^T D phi / (1 + tau_r psi^T A phi)`` (eq. lambda11) and the second-order
@@ -33,6 +40,16 @@ def small_c_coefficients(net):
     + lambda_1^1 tau_p psi^T D phi] / (1 + tau_r psi^T A phi)``, ``B = lambda_1^1 tau_r A + D``,
     ``phi = 1``, ``psi`` the left null vector of ``L`` with ``psi^T phi = 1``, ``L^#`` the group
     inverse.  ``net.c`` is not used.
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        Strongly connected, at least one pinned node.
+
+    Returns
+    -------
+    (float, float)
+        ``lambda_1^1`` and ``lambda_1^2``.
 
     Raises
     ------
@@ -65,12 +82,27 @@ def small_c_coefficients(net):
     return float(lam1), float(lam2)
 
 
-def small_c_slope(net):
+def small_c_slope(net: PinnedNetwork) -> float:
     """``lambda_1^1`` of eqs. (lambda11)/(approxc): ``lambda_1(c) = lambda_1^1 c + o(c)``.
 
     (lambda11) prints ``psi^T A phi`` in the denominator and (approxc) ``psi^T K phi``; they are
     equal because ``psi^T L phi = 0``.  For directed graphs ``psi`` is the left Perron vector
     (``psi^T phi = 1``, ``phi = 1``).
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        Strongly connected, at least one pinned node (``net.c`` is not used).
+
+    Returns
+    -------
+    float
+        ``lambda_1^1``.
+
+    Raises
+    ------
+    AssumptionError
+        As :func:`small_c_coefficients`.
 
     Examples
     --------
@@ -83,8 +115,27 @@ def small_c_slope(net):
     return small_c_coefficients(net)[0]
 
 
-def small_c_estimate(net, order=1):
+def small_c_estimate(net: PinnedNetwork, order: int = 1) -> float:
     """Eq. (est): ``Re lambda_est = lambda_1^1 c`` (``order=2`` adds ``lambda_1^2 c**2``).
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        Strongly connected, at least one pinned node; ``c = net.c``.
+    order : {1, 2}
+        Order of the expansion in ``c``.
+
+    Returns
+    -------
+    float
+        The estimate of ``Re lambda_1``.
+
+    Raises
+    ------
+    ParameterError
+        If ``order`` is not 1 or 2.
+    AssumptionError
+        As :func:`small_c_coefficients`.
 
     Examples
     --------
@@ -100,7 +151,7 @@ def small_c_estimate(net, order=1):
     return l1 * net.c + (l2 * net.c**2 if order == 2 else 0.0)
 
 
-def large_c_limit(net, method="positive"):
+def large_c_limit(net: PinnedNetwork, method: str = "positive") -> complex:
     """Proposition 5: ``mu*``, the dominant root of ``y' = -K2 y + A22 y(t - tau_r)`` (large_c_equ).
 
     ``K2, A22`` are ``K, A`` on the unpinned nodes; ``lambda(c) -> mu*`` as ``c -> inf`` with

@@ -19,6 +19,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mpmath as mp
 import numpy as np
@@ -29,6 +30,11 @@ from ._common import dense_L, left_perron
 
 __all__ = ["SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_curve",
            "single_pin_modal_weights"]
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from ..model import PinnedNetwork
 
 
 #: Eigenvalues of ``L`` closer than ``GROUP_RTOL * max(1, max theta)`` are one mode of (chsing).
@@ -167,7 +173,8 @@ class SinglePinCurve:
         return ax
 
 
-def single_pin_modal_weights(net, reading="derived", eig_dps=None):
+def single_pin_modal_weights(net: PinnedNetwork, reading: str = "derived",
+                             eig_dps: int | None = None) -> tuple[np.ndarray | list, np.ndarray | list]:
     """Eigenvalues ``theta_i`` of ``L`` and the weights ``xi_i zeta_i`` of (chsing).
 
     Parameters
@@ -240,7 +247,8 @@ def single_pin_modal_weights(net, reading="derived", eig_dps=None):
     return th, wt
 
 
-def single_pin_delay_bound(net, dps=30, reading="derived", eig_dps=None):
+def single_pin_delay_bound(net: PinnedNetwork, dps: int = 30, reading: str = "derived",
+                           eig_dps: int | None = None) -> SinglePinBound:
     """Proposition single_pin_thm1: the pinning-delay bound ``tau_p^M`` for one pinned node.
 
     Parameters
@@ -312,14 +320,29 @@ def single_pin_delay_bound(net, dps=30, reading="derived", eig_dps=None):
     return _single_pin_solve(prep, net.c, dps, net.pinned[0], reading)
 
 
-def single_pin_delay_curve(net, cs, dps=30, reading="derived", eig_dps=None):
+def single_pin_delay_curve(net: PinnedNetwork, cs: Iterable[float], dps: int = 30, reading: str = "derived",
+                           eig_dps: int | None = None) -> SinglePinCurve:
     """:func:`single_pin_delay_bound` for every ``c`` in ``cs`` (the eigen-data are computed once).
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        As in :func:`single_pin_delay_bound` (its ``c`` is not used).
+    cs : iterable of float
+        Pinning strengths, each ``> 0``.
+    dps, reading, eig_dps
+        As in :func:`single_pin_delay_bound`.
 
     Returns
     -------
     SinglePinCurve
         Float arrays ``c``, ``tau_p``, ``omega``, ...; also a sequence of the
         :class:`SinglePinBound` of each ``c``.
+
+    Raises
+    ------
+    AssumptionError, ParameterError
+        As :func:`single_pin_delay_bound`, for the network or any ``c`` in ``cs``.
 
     See Also
     --------

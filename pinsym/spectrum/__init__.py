@@ -78,6 +78,7 @@ True
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -92,6 +93,12 @@ from .memo import cache_clear
 from .polish import _refine_mp
 from .results import CertificateTooCostly, CertificateWarning, Root
 from .search import _Search, _take
+
+if TYPE_CHECKING:
+    import mpmath
+    import scipy.sparse
+
+    from ..model import PinnedNetwork
 
 __all__ = [
     "Root",
@@ -112,11 +119,25 @@ __all__ = [
 ]
 
 
-def characteristic_matrix(net, lam):
+def characteristic_matrix(net: PinnedNetwork | CharacteristicMatrix,
+                          lam: complex) -> np.ndarray | scipy.sparse.spmatrix:
     """``Delta(lam) = lam I + K - A e^{-lam tau_r} + c D e^{-lam tau_p}``, eq. (chpintransdelay).
 
-    Returns a dense complex ``(n, n)`` array, or a scipy.sparse CSC matrix when ``net.L``
-    is sparse.
+    Parameters
+    ----------
+    net : PinnedNetwork or CharacteristicMatrix
+    lam : complex
+        The point ``lambda``.
+
+    Returns
+    -------
+    ndarray or scipy.sparse matrix
+        A dense complex ``(n, n)`` array, or a scipy.sparse CSC matrix when ``net.L`` is sparse.
+
+    Raises
+    ------
+    ParameterError
+        If ``lam`` is not a finite complex number.
 
     >>> import numpy as np
     >>> from pinsym.model import PinnedNetwork
@@ -128,12 +149,28 @@ def characteristic_matrix(net, lam):
     return _kit(net).matrix(lam)
 
 
-def root_bound(net, alpha=0.0):
+def root_bound(net: PinnedNetwork | CharacteristicMatrix, alpha: float = 0.0) -> float:
     """A-priori bound ``R``: every root with ``Re lam >= alpha`` has ``|lam| <= R``.
 
     From Gershgorin's theorem applied to ``Sigma(lam) = -K + A e^{-lam tau_r} - c D e^{-lam tau_p}``,
     of which every root is an eigenvalue:
     ``R = max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``.
+
+    Parameters
+    ----------
+    net : PinnedNetwork or CharacteristicMatrix
+    alpha : float
+        The line ``Re lam = alpha`` right of which the roots are bounded.
+
+    Returns
+    -------
+    float
+        ``R`` (``inf`` when ``e^{-alpha tau}`` overflows, far left of the roots).
+
+    Raises
+    ------
+    ParameterError
+        If ``alpha`` is not a finite real number.
     """
     alpha = _v.real("alpha", alpha)
     return _kit(net).bound(alpha)
@@ -157,7 +194,9 @@ CERTIFY_MAX_SECONDS = 60.0
 # the certificate, pinsym.spectrum.certificate, whose cost it bounds.
 
 
-def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
+def rightmost_roots(net: PinnedNetwork | CharacteristicMatrix, k: int = 6, *, verify: bool | None = None,
+                    max_seconds: float | None = None, max_evaluations: int | None = None,
+                    progress: bool = False) -> list[Root]:
     """The ``k`` rightmost characteristic roots; each says whether it is certified.
 
     Parameters
@@ -189,6 +228,8 @@ def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=
 
     Raises
     ------
+    ParameterError
+        If ``k`` is not an integer ``>= 1``, or a budget is not a number ``>= 0``.
     ConvergenceError
         If the search cannot reconcile the roots found with the root count, or finds fewer
         than ``k`` roots.
@@ -207,15 +248,41 @@ def rightmost_roots(net, k=6, *, verify=None, max_seconds=None, max_evaluations=
                       dict(max_seconds=max_seconds, max_evaluations=max_evaluations, progress=progress))
 
 
-def dominant_root(net, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
+def dominant_root(net: PinnedNetwork | CharacteristicMatrix, *, verify: bool | None = None,
+                  max_seconds: float | None = None, max_evaluations: int | None = None,
+                  progress: bool = False) -> Root:
     """The rightmost characteristic root (of a conjugate pair, the member with ``Im >= 0``).
 
-    With ``verify=True`` the argument principle certifies that no root lies to its right (or
-    the call raises); ``None`` (default) does so when ``net.n <= VERIFY_MAX_N`` and warns with
-    :class:`CertificateWarning` when that is out of reach; ``Root.certified`` says which.  The
-    count is taken right of a line just left of the root, so its cost follows the root, not
-    the bulk of the spectrum.  ``max_seconds``, ``max_evaluations`` and ``progress`` as in
-    :func:`rightmost_roots`.
+    The count that certifies it is taken right of a line just left of the root, so its cost
+    follows the root, not the bulk of the spectrum.
+
+    Parameters
+    ----------
+    net : PinnedNetwork or CharacteristicMatrix
+    verify : bool or None
+        ``True``: certify with the argument principle that no root lies to its right, or
+        raise.  ``None`` (default): the same when ``net.n <= VERIFY_MAX_N``, with a
+        :class:`CertificateWarning` when that is out of reach (or predicted to take more than
+        :data:`CERTIFY_MAX_SECONDS`).  ``False``: the search alone.
+    max_seconds, max_evaluations, progress
+        Budget and progress bar, as in :func:`rightmost_roots`.
+
+    Returns
+    -------
+    Root
+        ``Root.certified`` says whether it is certified; ``-root.value.real`` is the decay
+        rate.
+
+    Raises
+    ------
+    ParameterError
+        If a budget is not a number ``>= 0``.
+    ConvergenceError
+        If the search cannot reconcile the roots found with the root count.
+    CertificateTooCostly
+        With ``verify=True``, if the certificate is out of reach.
+    BudgetExceeded
+        If the budget runs out.
 
     >>> import numpy as np
     >>> from pinsym.model import PinnedNetwork
@@ -231,8 +298,9 @@ def dominant_root(net, *, verify=None, max_seconds=None, max_evaluations=None, p
     return max(roots[:2], key=lambda r: (round(r.value.real, 12), r.value.imag))
 
 
-def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=None, progress=False,
-                         certify_seconds=None):
+def count_roots_right_of(net: PinnedNetwork | CharacteristicMatrix, alpha: float = 0.0, *,
+                         max_seconds: float | None = None, max_evaluations: int | None = None,
+                         progress: bool = False, certify_seconds: float | None = None) -> int:
     """Number of characteristic roots with ``Re lam > alpha``, with multiplicity.
 
     The argument principle on a box ``[alpha, X] x [-Y, Y]`` that contains every root with
@@ -267,6 +335,8 @@ def count_roots_right_of(net, alpha=0.0, *, max_seconds=None, max_evaluations=No
 
     Raises
     ------
+    ParameterError
+        If ``alpha`` is not a finite real number, or a budget is not a number ``>= 0``.
     ConvergenceError
         If a root lies on (or within rounding of) the line ``Re lam = alpha``.
     CertificateTooCostly
@@ -301,7 +371,9 @@ def _count(kit, alpha, certify_seconds=None):
     return count
 
 
-def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progress=False):
+def is_stable(net: PinnedNetwork | CharacteristicMatrix, *, verify: bool | None = None,
+              max_seconds: float | None = None, max_evaluations: int | None = None,
+              progress: bool = False) -> bool:
     """Whether every characteristic root has ``Re lam < 0``.
 
     The verdict is certified: "stable" rests on an argument-principle count of zero roots
@@ -329,6 +401,8 @@ def is_stable(net, *, verify=None, max_seconds=None, max_evaluations=None, progr
 
     Raises
     ------
+    ParameterError
+        If a budget is not a number ``>= 0``.
     CertificateTooCostly
         If the count right of 0 is out of reach, or (``verify=None``) predicted to take more
         than :data:`CERTIFY_MAX_SECONDS` (``verify=True`` to run it anyway, ``verify=False``
@@ -374,7 +448,8 @@ def _is_stable(kit, verify):
     return count == 0
 
 
-def refine(net, root, dps=50, *, maxit=50, enclosure=False):
+def refine(net: PinnedNetwork | CharacteristicMatrix, root: Root | complex, dps: int = 50, *, maxit: int = 50,
+           enclosure: bool = False) -> mpmath.mpc | tuple[mpmath.mpc, mpmath.mpf | None]:
     """Refine a root to ``dps`` significant digits.
 
     The working precision is ``dps + 10`` digits; the entries of ``L``, ``c`` and the delays
@@ -415,6 +490,8 @@ def refine(net, root, dps=50, *, maxit=50, enclosure=False):
 
     Raises
     ------
+    ParameterError
+        If ``dps`` is not an integer ``>= 5`` or ``root`` not a finite complex number.
     ConvergenceError
         If Newton does not reach ``dps`` digits in ``maxit`` steps, or (python-flint,
         uncertified root) the refinement at ``dps + 20`` digits disagrees.
