@@ -240,7 +240,8 @@ def _analyze(args):
     if count_certified:
         print(f"roots in the closed right half-plane: {n_rhp}")
     else:
-        print(f"roots in the closed right half-plane: at least {n_rhp} (those found; not counted)")
+        print("roots in the closed right half-plane: " + (f"at least {n_rhp} (those found; not counted)" if n_rhp
+                                                          else "none found (not counted)"))
     print("hypothesis (H): " + ("holds" if not bad else f"fails, unpinned source components {bad}"))
     if zero:
         verdict = (f"not stable: lam = 0 is an exact root of multiplicity {zero} "

@@ -60,6 +60,7 @@ def test_analyze_says_when_the_verdict_is_not_certified(capsys, monkeypatch):
     code, out, err = run(argv, capsys)
     assert code == 0, err
     assert "verdict: stable as far as the search sees (not certified: count_roots_right_of: the contour" in out
+    assert "roots in the closed right half-plane: none found (not counted)" in out
     code, out, err = run(argv + ["--json"], capsys)
     res = json.loads(out)
     assert res["stable"] is True and res["certified"] is False and "1e9 samples" in res["not_certified_because"]
