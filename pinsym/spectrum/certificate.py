@@ -54,6 +54,13 @@ VERIFY_MAX_N = 2000
 #: (a 60-leaf star: 0.9 s against 3.0 s; at n = 200 the two are even)
 BATCH_MAX_N = 128
 
+#: dense networks of at least this many nodes (and below :data:`pinsym._run.ONE_THREAD_BELOW`,
+#: where the engine runs BLAS on one thread) evaluate their contour samples two at a time in
+#: two threads (LAPACK releases the GIL; one factorisation of ``Delta`` per sample, 0.2 s at
+#: n = 1000, where two threads did 16 samples 1.9 times faster than one); smaller or sparse
+#: networks gained nothing measurable (0.9-1.1 times)
+SAMPLE_THREADS_MIN_N = 800
+
 #: networks of at most this many nodes prefer the batched generic count to the low-rank one
 LOWRANK_MIN_N = 48
 
@@ -278,11 +285,46 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
         h = (np.pi / 6) / speed if speed > 0 else hmax
         return ph - nph - defl.phase(complex(lam)), float(np.clip(h, hmin, hmax))
 
+    lanes = _sample_lanes(prob)
+
     def evaluate(z):
-        out = [phase(lam) for lam in z]
+        if lanes > 1 and len(z) > 1:
+            out = _map_threads(phase, z, lanes)
+        else:
+            out = [phase(lam) for lam in z]
         return np.array([o[0] for o in out]), np.array([o[1] for o in out])
 
+    evaluate.lanes = lanes
     return evaluate
+
+
+def _sample_lanes(prob):
+    """How many contour samples to evaluate at once (threads): 2 for a dense network of
+    :data:`SAMPLE_THREADS_MIN_N` to :data:`~pinsym._run.ONE_THREAD_BELOW` nodes on a machine
+    of two cores or more, else 1."""
+    import os
+
+    from .._run import ONE_THREAD_BELOW
+
+    if prob.sparse or not (SAMPLE_THREADS_MIN_N <= prob.n < ONE_THREAD_BELOW) or (os.cpu_count() or 1) < 2:
+        return 1
+    return 2
+
+
+_POOL = None
+
+
+def _map_threads(fn, items, lanes):
+    """``[fn(x) for x in items]`` on a pool of ``lanes`` threads kept for the process, each task
+    in a copy of the caller's context (the engine call's budget and progress bar)."""
+    import contextvars
+    from concurrent.futures import ThreadPoolExecutor
+
+    global _POOL
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(max_workers=lanes, thread_name_prefix="pinsym-sample")
+    futures = [_POOL.submit(contextvars.copy_context().run, fn, x) for x in items]
+    return [f.result() for f in futures]
 
 
 class _Deflation:

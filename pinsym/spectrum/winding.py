@@ -41,7 +41,10 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None
     within reach from either end (the smaller end step, at most tripled) and the phase moves
     by less than pi/4: with ``batch``, in rounds that evaluate all their new points in one
     call (cheap vectorised samples); otherwise one point at a time, each placed with the
-    latest step information (samples that cost a factorisation each).  The
+    latest step information (samples that cost a factorisation each; an ``evaluate`` with the
+    attribute ``lanes = L > 1`` takes one new point in each of up to ``L`` unsafe intervals per
+    call, which it may evaluate concurrently: the intervals are refined independently of one
+    another, so the samples and the result are the same as one at a time).  The
     uniform grid also gives the a-priori cost: far to the left of the roots the box grows like
     ``e^{-alpha tau}`` and the phase winds with every unit of height, so a certificate can be
     out of reach; :class:`CertificateTooCostly` says so at once.  With ``max_seconds``, so
@@ -161,7 +164,7 @@ def _refine_edge(evaluate, edge, alpha, hmin, npts, max_points, batch):
                 f"count_roots_right_of: a characteristic root lies on or within rounding of the "
                 f"contour near lam = {a + ts[i] * u:.6g} (alpha = {alpha!r}); choose another alpha",
                 {"alpha": alpha})
-        new = _new_points(ts, hs, dt, reach, far, bad, batch)
+        new = _new_points(ts, hs, dt, reach, far, bad, batch, getattr(evaluate, "lanes", 1))
         npts += new.size
         if npts > max_points:
             raise ConvergenceError("count_roots_right_of: the contour needs too many points",
@@ -173,10 +176,11 @@ def _refine_edge(evaluate, edge, alpha, hmin, npts, max_points, batch):
         hs = np.concatenate([hs, nhs])[order]
 
 
-def _new_points(ts, hs, dt, reach, far, bad, batch):
-    """Where to sample next on the intervals marked ``bad`` (only the first one unless ``batch``)."""
+def _new_points(ts, hs, dt, reach, far, bad, batch, lanes=1):
+    """Where to sample next on the intervals marked ``bad`` (only the first ``lanes`` of them
+    unless ``batch``)."""
     new = []
-    for i in np.flatnonzero(bad)[: None if batch else 1]:
+    for i in np.flatnonzero(bad)[: None if batch else max(1, int(lanes))]:
         if far[i] and batch:  # in equal parts of at most the reach
             parts = int(min(np.ceil(dt[i] / reach[i]), 64))
             new.append(ts[i] + dt[i] * np.arange(1, parts) / parts)
