@@ -26,10 +26,10 @@ PACKAGE = Path(pinsym.__file__).resolve().parent
 #: The top layer: may import anything; the library never imports it.
 TOP = ("pinsym.paper", "pinsym.reproduce", "pinsym.cli", "pinsym.sweeps")
 #: Modules importable by every layer, which themselves import no pinsym module but errors.
-FOUNDATION = ("pinsym._env", "pinsym.errors", "pinsym._validate", "pinsym._run")
+FOUNDATION = ("pinsym._env", "pinsym.errors", "pinsym._validate", "pinsym._run", "pinsym._repr")
 #: What a foundation module may import: itself, and the errors it raises.
 FOUNDATION_MAY_IMPORT = {"pinsym._env": (), "pinsym.errors": (), "pinsym._validate": ("pinsym.errors",),
-                         "pinsym._run": ("pinsym.errors",)}
+                         "pinsym._run": ("pinsym.errors",), "pinsym._repr": ()}
 #: Exempt from the library rule (besides TOP): the package's public namespace.
 NAMESPACE = ("pinsym",)
 
