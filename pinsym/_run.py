@@ -204,10 +204,28 @@ def engine_call(what, n, *, max_seconds=None, max_evaluations=None, progress=Fal
 
             with threadpool_limits(limits=limit, user_api="blas"):
                 yield call
+    except Exception as exc:
+        import numpy as np
+
+        if isinstance(exc, np.linalg.LinAlgError):
+            raise _numerical_failure(what, budget, exc) from exc
+        raise
     finally:
         _CURRENT.reset(token)
         if bar is not None:
             bar.close()
+
+
+def _numerical_failure(what, budget, exc):
+    """The :class:`~pinsym.errors.ConvergenceError` of a call whose linear algebra failed
+    (a LAPACK routine that did not converge, or overflow far left of the roots): named, with
+    what was done, instead of numpy's bare error."""
+    from .errors import ConvergenceError
+
+    return ConvergenceError(f"{what}: the linear algebra failed ({type(exc).__name__}: {exc}) while "
+                            f"{budget.stage or 'computing'}; the roots asked for may lie beyond double "
+                            "precision's reach (fewer roots, or a smaller delay, may succeed)",
+                            {"stage": budget.stage, **getattr(budget, "done", {})})
 
 
 class _Nested:

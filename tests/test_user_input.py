@@ -265,3 +265,20 @@ def test_results_print_short():
     bound = ps.single_pin_delay_bound(net.replace(tau_r=0.0))
     assert len(repr(bound)) < 200
     assert complex(ps.dominant_root(net)) == ps.dominant_root(net).value
+
+
+def test_linear_algebra_failures_are_named_errors():
+    # a LAPACK routine that does not converge (once: the SVD of a Delta that overflowed far
+    # left of the roots, for rightmost_roots(ring, 1000)) ends as a ConvergenceError naming the call
+    from pinsym import _run
+
+    with pytest.raises(ps.ConvergenceError, match="rightmost_roots: the linear algebra failed .*SVD did not"):
+        with _run.engine_call("rightmost_roots", 10):
+            _run.stage("searching")
+            raise np.linalg.LinAlgError("SVD did not converge")
+
+
+def test_refine_digits_are_limited_before_work():
+    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(10), pinned=[0], c=1.0, tau_r=0.1, tau_p=0.2)
+    with pytest.raises(ParameterError, match="dps: 100000 digits is more than pinsym.spectrum.REFINE_MAX_DPS"):
+        ps.refine(net, -0.1, dps=100_000)

@@ -86,6 +86,7 @@ from .. import _run
 from .. import _validate as _v
 from .._delta import CharacteristicMatrix
 from .._run import BudgetExceeded
+from ..errors import ParameterError
 from . import blocks as _blocks
 from . import memo as _memo
 from .certificate import VERIFY_MAX_N, Certificate, _count_axis
@@ -112,6 +113,7 @@ __all__ = [
     "VERIFY_MAX_N",
     "UNCERTIFIED_EXTRA_DISCS",
     "CERTIFY_MAX_SECONDS",
+    "REFINE_MAX_DPS",
     "CertificateWarning",
     "CertificateTooCostly",
     "BudgetExceeded",
@@ -189,6 +191,9 @@ UNCERTIFIED_EXTRA_DISCS = 4
 #: a-priori number of samples at the grid's time per sample (the walk takes 1.7-2.1 times the
 #: a-priori number on E-R networks, stars and grids).  Read at each call.
 CERTIFY_MAX_SECONDS = 60.0
+
+#: the most digits :func:`refine` accepts (checked before any work)
+REFINE_MAX_DPS = 10_000
 
 # VERIFY_MAX_N (``verify=None`` certifies networks of at most this many nodes) is defined with
 # the certificate, pinsym.spectrum.certificate, whose cost it bounds.
@@ -491,7 +496,8 @@ def refine(net: PinnedNetwork | CharacteristicMatrix, root: Root | complex, dps:
     Raises
     ------
     ParameterError
-        If ``dps`` is not an integer ``>= 5`` or ``root`` not a finite complex number.
+        If ``dps`` is not an integer in ``5..REFINE_MAX_DPS`` or ``root`` not a finite complex
+        number.
     ConvergenceError
         If Newton does not reach ``dps`` digits in ``maxit`` steps, or (python-flint,
         uncertified root) the refinement at ``dps + 20`` digits disagrees.
@@ -505,6 +511,10 @@ def refine(net: PinnedNetwork | CharacteristicMatrix, root: Root | complex, dps:
     True
     """
     dps = _v.dps(dps, minimum=5)
+    if dps > REFINE_MAX_DPS:
+        raise ParameterError(f"dps: {dps} digits is more than pinsym.spectrum.REFINE_MAX_DPS = {REFINE_MAX_DPS} "
+                             "(multiprecision work grows faster than the digits: 2000 digits take 0.5 s for "
+                             "a 10-node ring); raise REFINE_MAX_DPS to go further")
     lam0 = root.value if isinstance(root, Root) else _v.complex_number("root", root)
     return _refine_mp(_kit(net), lam0, dps, maxit, enclosure=bool(enclosure))
 

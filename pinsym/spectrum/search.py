@@ -307,11 +307,13 @@ class _Search:
         out, total = [], 0
         for r in roots:
             if total < k + 2 and r.multiplicity >= 2 and r.value.imag >= 0:
-                sv = np.linalg.svd(p.matrix(r.value).toarray() if p.sparse else p.matrix(r.value),
-                                   compute_uv=False)
-                g = int(np.count_nonzero(sv <= 1e-10 * max(sv[0], self.scale)))
-                if g > r.multiplicity:
-                    r = replace(r, multiplicity=g)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    M = p.matrix(r.value).toarray() if p.sparse else p.matrix(r.value)
+                if np.all(np.isfinite(M)):  # (far left, e^{-lam tau} overflows: no count)
+                    sv = np.linalg.svd(M, compute_uv=False)
+                    g = int(np.count_nonzero(sv <= 1e-10 * max(sv[0], self.scale)))
+                    if g > r.multiplicity:
+                        r = replace(r, multiplicity=g)
             elif r.value.imag < 0 and out and out[-1].value == r.value.conjugate():
                 r = replace(r, multiplicity=out[-1].multiplicity)
             out.append(r)
