@@ -303,7 +303,7 @@ class CharacteristicMatrix:
         if parameter == "tau_p":
             dz = self.d * z if np.ndim(z) == 1 else self.d[:, None] * z
             return -self.c * lam * ep * dz
-        return lam * er * (self.A @ z)
+        return lam * er * _times(self.A, z)
 
     def delta0(self, lam, beta):
         """The decoupled nodes ``lam + L_ii + beta + c d_i e^{-lam tau_p}`` (a vector)."""

@@ -42,6 +42,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .. import _run
+from .._delta import _times
 
 __all__ = ["Collocation", "cheb", "lagrange_row"]
 
@@ -170,7 +171,7 @@ class Collocation:
             if N:
                 W = w[n:].reshape(N, n)
                 if "r" in h:
-                    rhs -= A @ (h["r"] @ W)
+                    rhs -= _times(A, h["r"] @ W)  # (a dense real A is not copied to complex)
                 if "p" in h:
                     rhs += cd * (h["p"] @ W)
             u0 = -S.solve(rhs)
