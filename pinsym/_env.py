@@ -9,6 +9,12 @@
                                        good (kernels started later inherit it)
 :func:`_deterministic_environ`         the same for the duration of a ``with`` block only
                                        (while a process pool starts its workers)
+:data:`FIGURES_ENV`,                   where a notebook that is not a canonical one writes its
+:data:`LOCAL_FIGURES`,                 figure and record: ``$PINSYM_FIGURES``, else
+:func:`local_figures`                  ``pinsym-figures/`` next to the notebook (never
+                                       :data:`FIGURES`; see :mod:`pinsym.reproduce`)
+:data:`NOTEBOOK_ENV`                   ``PINSYM_NOTEBOOK``: the path of the notebook a kernel
+                                       runs, set by ``pinsym reproduce`` and the nbval hook
 =====================================  ======================================================
 
 This module imports nothing from pinsym, so that :mod:`pinsym.plotting`,
@@ -34,7 +40,8 @@ import contextlib
 import os
 from pathlib import Path
 
-__all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "DETERMINISTIC_ENV", "deterministic_environment"]
+__all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "DETERMINISTIC_ENV", "deterministic_environment", "FIGURES_ENV",
+           "NOTEBOOK_ENV", "LOCAL_FIGURES", "local_figures"]
 
 #: Repository root (pinsym is installed in editable mode from it).
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,6 +49,16 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 #: The figures and records the notebooks write, ``figures/NN-topic.{pdf,png,json}``.
 FIGURES = ROOT / "figures"
+
+#: Environment variable naming the directory where a notebook that is not a canonical one (a copy,
+#: an edited copy, other parameters) writes its figure and record.
+FIGURES_ENV = "PINSYM_FIGURES"
+#: Environment variable holding the path of the notebook a kernel executes (``pinsym reproduce``
+#: and the nbval hook of ``notebooks/conftest.py`` set it; Jupyter's own ``JPY_SESSION_NAME`` is
+#: read too).
+NOTEBOOK_ENV = "PINSYM_NOTEBOOK"
+#: Default output directory of such a notebook, next to it (the kernel's working directory).
+LOCAL_FIGURES = "pinsym-figures"
 
 #: BLAS/OpenMP thread counts for the notebook kernels: one thread makes every rounding, and
 #: hence every figure's pixels, independent of the machine's load and core count.
@@ -80,3 +97,24 @@ def _deterministic_environ():
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+def local_figures(notebook_dir=None):
+    """Where a notebook that is not a canonical one writes: ``$PINSYM_FIGURES``, else ``pinsym-figures/``.
+
+    Parameters
+    ----------
+    notebook_dir : path-like, optional
+        The notebook's directory (default: the working directory, which is the notebook's
+        directory in Jupyter, nbclient, ``pinsym reproduce`` and nbval).
+
+    Returns
+    -------
+    pathlib.Path
+        ``$PINSYM_FIGURES`` if that variable is set and not empty, else
+        ``<notebook_dir>/pinsym-figures``; never created here.
+    """
+    env = os.environ.get(FIGURES_ENV, "").strip()
+    if env:
+        return Path(env).expanduser()
+    return Path(notebook_dir if notebook_dir is not None else Path.cwd()) / LOCAL_FIGURES

@@ -65,7 +65,8 @@ def _build_parser():
                         "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 60 s is not run, and the verdict says so)")
     r = sub.add_parser("reproduce", help="execute the notebooks, regenerate figures/ and print the table "
                                          "quantity | paper | this run")
-    r.add_argument("--only", action="append", default=None, metavar="STEM", help="run only this notebook stem")
+    r.add_argument("--only", action="append", default=None, metavar="STEM",
+                   help="run only this notebook, a stem of pinsym.reproduce.CANONICAL (e.g. 02-single-node-pinning)")
     r.add_argument("--jobs", type=int, default=1, help="notebooks run in parallel (default 1)")
     return p
 

@@ -1,15 +1,21 @@
-"""One matplotlib style for every figure, and a byte-stable ``savefig`` into ``figures/``.
+"""One matplotlib style for every figure, a byte-stable ``savefig``, and the figure shown inline.
 
-Notebook ``notebooks/NN-topic.ipynb`` calls ``save(fig, "NN-topic")``, which writes
-``figures/NN-topic.pdf`` and ``figures/NN-topic.png`` with fixed metadata (no dates, no
-software versions), so that regenerating a figure on a clean checkout leaves
-``git status`` clean.
+A notebook draws its figure and shows it with ``show(fig)`` (the very PNG :func:`save` would
+write); only its final check cell, once every check has passed, saves it with
+``save(fig, stem, directory=pinsym.reproduce.output_dir(stem, params))``, which writes
+``<directory>/<stem>.pdf`` and ``<directory>/<stem>.png`` with fixed metadata (no dates, no
+software versions), so that regenerating a figure on a clean checkout leaves ``git status``
+clean.  The directory is the repository's ``figures/`` only for a canonical notebook run from
+the repository with its canonical parameters (:func:`pinsym.reproduce.output_dir` decides);
+``save`` without a directory never writes there: it writes to ``$PINSYM_FIGURES``, else to
+``pinsym-figures/`` in the working directory (:func:`pinsym._env.local_figures`).
 
 =============================  ==============================================================
 :func:`use_style`              apply :data:`STYLE` (and :data:`COLORS` name the paper's legend)
+:func:`show`                   the PNG that :func:`save` writes, as an image a notebook displays
 :func:`save`                   ``<stem>.pdf`` and ``<stem>.png`` with deterministic metadata
-:func:`figure_path`            ``figures/<stem>.<suffix>``
-:func:`show_saved`             the saved PNG, for a notebook to display what was saved
+:func:`figure_path`            ``figures/<stem>.<suffix>`` (or inside another directory)
+:func:`show_saved`             a saved PNG, for a notebook to display what was saved
 =============================  ==============================================================
 
 :data:`FIGURES` comes from :mod:`pinsym._env`; this module imports no engine module.
@@ -28,16 +34,19 @@ Examples
 ['00-example.pdf', '00-example.png']
 >>> a = paths[1].read_bytes(); _ = save(fig, "00-example", directory=d); a == paths[1].read_bytes()
 True
+>>> png_bytes(fig) == a
+True
 """
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
-from ._env import FIGURES
+from ._env import FIGURES, local_figures
 from .errors import ParameterError
 
-__all__ = ["FIGURES", "STYLE", "COLORS", "use_style", "save", "figure_path", "show_saved"]
+__all__ = ["FIGURES", "STYLE", "COLORS", "use_style", "save", "show", "png_bytes", "figure_path", "show_saved"]
 
 #: Colours of the paper's legend: the estimate (blue +), simulation (red diamond), exact (black).
 COLORS = {"estimate": "tab:blue", "simulation": "tab:red", "exact": "black", "bound": "tab:green",
@@ -61,6 +70,10 @@ STYLE = {
     "path.simplify": False,
 }
 
+#: Metadata of the saved files: no dates, no software versions (byte-stable files).
+PDF_METADATA = {"CreationDate": None, "ModDate": None, "Creator": None, "Producer": None}
+PNG_METADATA = {"Software": None}
+
 
 def use_style():
     """Apply :data:`STYLE` to matplotlib's rcParams."""
@@ -74,26 +87,84 @@ def figure_path(stem, suffix, directory=None):
     return Path(directory or FIGURES) / f"{stem}.{suffix}"
 
 
+def _check_stem(stem):
+    if not isinstance(stem, str) or not stem or "/" in stem or "\\" in stem:
+        raise ParameterError(f"stem: expected a file stem like '02-single-node-pinning', got {stem!r}")
+
+
+def png_bytes(fig):
+    """The bytes of the PNG that :func:`save` writes for ``fig``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (it may already be closed with ``plt.close``).
+
+    Returns
+    -------
+    bytes
+    """
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata=PNG_METADATA)
+    return buf.getvalue()
+
+
+def show(fig):
+    """``fig`` as an IPython image: the PNG :func:`save` writes, shown without writing a file.
+
+    A notebook shows its figure where it draws it and saves it only after its checks have
+    passed (``plt.close(fig)`` first keeps Jupyter's inline backend from showing it twice;
+    a closed figure can still be shown and saved).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+
+    Returns
+    -------
+    IPython.display.Image
+    """
+    from IPython.display import Image
+
+    return Image(data=png_bytes(fig), format="png")
+
+
 def save(fig, stem, directory=None):
     """Save ``fig`` as ``<stem>.pdf`` and ``<stem>.png`` with deterministic metadata.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (it may already be closed with ``plt.close``).
+    stem : str
+        File stem, ``"NN-topic"``.
+    directory : path-like, optional
+        Where to write; a notebook passes ``pinsym.reproduce.output_dir(stem, params)``,
+        which is the repository's ``figures/`` only for a canonical run.  Default:
+        ``$PINSYM_FIGURES``, else ``pinsym-figures/`` in the working directory
+        (:func:`pinsym._env.local_figures`), never the repository's ``figures/``.
 
     Returns
     -------
     list of pathlib.Path
         The PDF and PNG paths, in that order.
+
+    Raises
+    ------
+    ParameterError
+        For a stem that is not a plain file stem.
     """
-    if not stem or "/" in str(stem) or "\\" in str(stem):
-        raise ParameterError(f"stem: expected a file stem like '02-single-node-pinning', got {stem!r}")
-    directory = Path(directory or FIGURES)
+    _check_stem(stem)
+    directory = Path(directory) if directory is not None else local_figures()
     directory.mkdir(parents=True, exist_ok=True)
     pdf, png = figure_path(stem, "pdf", directory), figure_path(stem, "png", directory)
-    fig.savefig(pdf, metadata={"CreationDate": None, "ModDate": None, "Creator": None, "Producer": None})
-    fig.savefig(png, metadata={"Software": None})
+    fig.savefig(pdf, metadata=PDF_METADATA)
+    fig.savefig(png, metadata=PNG_METADATA)
     return [pdf, png]
 
 
 def show_saved(stem, directory=None):
-    """The saved ``<stem>.png`` as an IPython image, so a notebook displays what was saved."""
+    """The saved ``<stem>.png`` (in ``directory``, default ``figures/``) as an IPython image."""
     from IPython.display import Image
 
     path = figure_path(stem, "png", directory)

@@ -1,18 +1,27 @@
-"""Tests of pinsym.reproduce: the records of the notebooks and the closing table.
+"""Tests of pinsym.reproduce: the records of the notebooks, the closing table, the canonical list,
+the parameters cells and where a notebook writes.
 
-No notebook is executed here (nbval runs them from pytest); records are written to tmp_path.
-The committed figures/*.json are checked against pinsym.paper.REPRODUCED, so a misspelt
-quantity name in a notebook shows up here.
+The canonical notebooks are executed by nbval (``python -m pytest notebooks``); here two edited
+copies of the fastest notebook (03) run in tmp_path, to show that a copy with other parameters
+writes where it is told and never into the repository's ``figures/``, and that a failing check
+says what failed before anything is written.  The committed figures/*.json are checked against
+pinsym.paper.REPRODUCED, so a misspelt quantity name in a notebook shows up here.
 """
 
+import ast
+import importlib.util
 import json
 import math
+import os
+import shutil
 
+import nbformat
 import numpy as np
 import pytest
 
-from pinsym import paper, reproduce
-from pinsym.errors import ParameterError
+from pinsym import _env, paper, plotting, reproduce
+from pinsym.cli import main
+from pinsym.errors import ParameterError, PinsymError
 
 STEM = "05-large-pinning-strength"
 
@@ -69,14 +78,40 @@ def test_summary_rows_and_table_on_a_fixture(tmp_path):
     assert rows == [(STEM, "limit", 1.5707963267948966, 1.5708), (STEM, "claim", "o(1)", -0.946912),
                     (STEM, "not run", 3.4, None), (STEM, "extra", None, 2), (STEM, "ok", None, False)]
     lines = reproduce.format_table(rows).splitlines()
-    assert [c.strip() for c in lines[0].split("|")] == ["quantity", "paper", "this run"]
+    assert [c.strip() for c in lines[0].split("|")] == ["quantity", "paper", "this run", "note"]
     assert lines[2] == STEM
     body = [[c.strip() for c in ln.split("|")] for ln in lines[3:]]
     assert body == [["limit", "1.5708", "1.5708"], ["claim", "o(1)", "-0.946912"],
                     ["not run", "3.4", reproduce.MISSING], ["extra", reproduce.MISSING, "2"],
-                    ["ok", reproduce.MISSING, "no"]]
+                    ["ok", reproduce.MISSING, "no"]]                     # no instance row: no mark, no footnote
     with pytest.raises(ParameterError, match="stems"):
         reproduce.summary_rows(["99-nothing"], directory=tmp_path, paper=ref)
+
+
+def test_table_marks_the_papers_instance_numbers(tmp_path):
+    # quantities that pinsym.paper.REPRODUCED marks "(instance)" are numbers of the paper's own random
+    # network: the table marks them and explains the mark, so they do not read as a failed reproduction
+    stem = "02-single-node-pinning"
+    reproduce.record(stem, {"tau_p^M at c = 4.48 (instance)": 1.13160643667, "verdict at 0.9 tau_p^M": "stable",
+                            "graph seed": 44}, directory=tmp_path)
+    rows = reproduce.summary_rows([stem], directory=tmp_path)
+    text = reproduce.format_table(rows)
+    lines = text.splitlines()
+    cells = {ln.split("|")[0].strip(): [c.strip() for c in ln.split("|")] for ln in lines if "|" in ln}
+    assert cells["tau_p^M at c = 4.48 (instance)"] == ["tau_p^M at c = 4.48 (instance)", "0.8582", "1.13161",
+                                                       "instance *"]
+    assert cells["stable star 0.9 tau_p^M (instance)"][3] == "instance *"           # missing here, marked still
+    assert len(cells["verdict at 0.9 tau_p^M"]) == 3 or cells["verdict at 0.9 tau_p^M"][3] == ""
+    assert len(cells["graph seed"]) == 3 or cells["graph seed"][3] == ""
+    assert lines[-1] == f"* {reproduce.INSTANCE_NOTE}" and "does not give" in lines[-1]
+    # the committed records: every instance quantity of the paper's side is marked, and only those
+    committed = reproduce.summary_rows()
+    marked = {q for _s, q, _p, _r in committed if reproduce.is_instance(q)}
+    assert marked >= {q for ref in paper.REPRODUCED.values() for q in ref if "(instance)" in q}
+    full = reproduce.format_table(committed)
+    for ln in full.splitlines():
+        if "|" in ln and ln.startswith("  "):
+            assert ln.rstrip().endswith("instance *") == ("(instance)" in ln.split("|")[0]), ln
 
 
 def test_committed_records_cover_the_papers_quantities():
@@ -86,3 +121,236 @@ def test_committed_records_cover_the_papers_quantities():
         got = reproduce.read_record(stem)
         assert got is not None, f"figures/{stem}.json missing: run `pinsym reproduce --only {stem}`"
         assert set(ref) <= set(got), (stem, sorted(set(ref) - set(got)))
+
+
+# ------------------------------------------------------------------ the canonical notebooks
+def _notebook(stem):
+    return nbformat.read(reproduce.NOTEBOOKS / f"{stem}.ipynb", as_version=4)
+
+
+def _code_cells(nb):
+    return [c for c in nb.cells if c.cell_type == "code"]
+
+
+def test_canonical_list_is_the_notebooks_directory():
+    assert reproduce.CANONICAL == tuple(reproduce.CANONICAL_PARAMETERS)
+    assert reproduce.notebook_stems() == list(reproduce.CANONICAL)
+    assert set(paper.REPRODUCED) <= set(reproduce.CANONICAL)
+
+
+@pytest.mark.parametrize("stem", reproduce.CANONICAL)
+def test_parameters_cell_holds_the_canonical_values(stem):
+    nb = _notebook(stem)
+    tagged = [i for i, c in enumerate(nb.cells) if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1, f"{stem}: expected one cell tagged 'parameters', found {len(tagged)}"
+    cell = nb.cells[tagged[0]]
+    assert cell.cell_type == "code"
+    namespace = {}
+    exec(cell.source, {}, namespace)                      # literals only: no import, no pinsym
+    assert reproduce.is_canonical(stem, namespace), (stem, namespace, reproduce.CANONICAL_PARAMETERS[stem])
+    # the next code cells collect them and never overwrite a parameter
+    later = "\n".join(c.source for c in nb.cells[tagged[0] + 1:] if c.cell_type == "code")
+    assert "ps.reproduce.parameters(STEM, globals())" in later
+    assigned = {t.id for node in ast.walk(ast.parse(later)) if isinstance(node, ast.Assign)
+                for t in node.targets if isinstance(t, ast.Name)}
+    assert not assigned & set(namespace), f"{stem}: parameters reassigned after the parameters cell: {assigned & set(namespace)}"
+
+
+@pytest.mark.parametrize("stem", reproduce.CANONICAL)
+def test_checks_carry_messages_and_outputs_follow_them(stem):
+    cells = _code_cells(_notebook(stem))
+    last = cells[-1].source
+    for cell in cells:
+        tree = ast.parse(cell.source)
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Assert):
+                assert node.msg is not None, f"{stem}: bare assert at `{ast.unparse(node.test)[:80]}`"
+            if isinstance(node, ast.Call) and ast.unparse(node.func).endswith("assert_allclose"):
+                assert any(k.arg == "err_msg" for k in node.keywords), f"{stem}: assert_allclose without err_msg"
+        if cell is not cells[-1]:
+            for banned in ("plotting.save(", "reproduce.record(", "show_saved("):
+                assert banned not in cell.source, f"{stem}: {banned} before the final check cell"
+    # in the final cell, the outputs are written after the last check, where output_dir says
+    pos = {k: last.index(k) for k in ("ps.reproduce.output_dir(STEM, PARAMS)", "ps.plotting.save(fig, STEM, directory=out)",
+                                      "ps.reproduce.record(STEM")}
+    last_check = max(i for i in (last.rfind("assert "), last.rfind("assert_allclose(")) if i >= 0)
+    assert last_check < pos["ps.reproduce.output_dir(STEM, PARAMS)"] < pos["ps.plotting.save(fig, STEM, directory=out)"]
+    assert "directory=out)" in last[pos["ps.reproduce.record(STEM"]:]
+
+
+# ------------------------------------------------------------------ where a notebook writes
+@pytest.fixture
+def clean_env(monkeypatch):
+    for var in (_env.FIGURES_ENV, _env.NOTEBOOK_ENV, "JPY_SESSION_NAME"):
+        monkeypatch.delenv(var, raising=False)
+    return monkeypatch
+
+
+def test_output_dir_is_figures_only_for_a_canonical_run(clean_env, tmp_path):
+    stem = "02-single-node-pinning"
+    canon = dict(reproduce.CANONICAL_PARAMETERS[stem])
+    edited = dict(canon, PINNED=2, C_STAR=3.0)
+    here = reproduce.NOTEBOOKS / f"{stem}.ipynb"
+    copy = reproduce.NOTEBOOKS / f"{stem}-c6.ipynb"
+    local = reproduce.NOTEBOOKS / _env.LOCAL_FIGURES
+    assert reproduce.is_canonical(stem, dict(canon, C_RANGE=list(canon["C_RANGE"]), C_STAR=np.float64(4.48)))
+    assert not reproduce.is_canonical(stem, edited) and not reproduce.is_canonical("99-mine", canon)
+    assert reproduce.output_dir(stem, canon, notebook=here) == reproduce.FIGURES
+    assert reproduce.output_dir(stem, edited, notebook=here) == local           # edited parameters
+    shutil.copy(here, copy)                                                    # a copy in notebooks/
+    try:
+        assert reproduce.output_dir(stem, canon, notebook=copy) == local
+    finally:
+        copy.unlink()
+    assert reproduce.output_dir(stem, canon, notebook=tmp_path / "x.ipynb") == tmp_path / _env.LOCAL_FIGURES
+    assert reproduce.output_dir(stem, canon, notebook=here, directory=tmp_path) == tmp_path   # an argument wins
+    # the kernel says which file it runs: $PINSYM_NOTEBOOK, or Jupyter's $JPY_SESSION_NAME
+    clean_env.setenv(_env.NOTEBOOK_ENV, str(copy))
+    assert reproduce.output_dir(stem, canon) == local
+    clean_env.setenv(_env.NOTEBOOK_ENV, str(here))
+    assert reproduce.output_dir(stem, canon) == reproduce.FIGURES
+    clean_env.delenv(_env.NOTEBOOK_ENV)
+    clean_env.chdir(reproduce.NOTEBOOKS)
+    clean_env.setenv("JPY_SESSION_NAME", f"notebooks/{stem}-c6.ipynb")
+    assert reproduce.output_dir(stem, canon) == local
+    clean_env.delenv("JPY_SESSION_NAME")
+    assert reproduce.output_dir(stem, canon) == reproduce.FIGURES              # unknown file: the directory
+    clean_env.chdir(tmp_path)
+    assert reproduce.output_dir(stem, canon) == tmp_path / _env.LOCAL_FIGURES
+    # $PINSYM_FIGURES redirects everything but the canonical run
+    clean_env.setenv(_env.FIGURES_ENV, str(tmp_path / "mine"))
+    assert reproduce.output_dir(stem, edited, notebook=here) == tmp_path / "mine"
+    assert reproduce.output_dir(stem, canon, notebook=here) == reproduce.FIGURES
+    # without the repository's notebooks (a non-editable install) nothing is canonical
+    clean_env.setattr(reproduce, "NOTEBOOKS", tmp_path / "site-packages" / "notebooks")
+    assert reproduce.output_dir(stem, canon, notebook=here) == tmp_path / "mine"
+    with pytest.raises(ParameterError, match="stem"):
+        reproduce.output_dir("02-single-node-pinning.ipynb", canon)
+    assert reproduce.display_path(reproduce.FIGURES) == "figures"
+
+
+def test_save_and_record_without_a_directory_never_write_figures(clean_env, tmp_path):
+    import matplotlib.pyplot as plt
+
+    clean_env.chdir(tmp_path)
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    plt.close(fig)
+    pdf, png = plotting.save(fig, STEM)                     # a notebook of the old style
+    assert pdf.parent == tmp_path / _env.LOCAL_FIGURES
+    assert plotting.show(fig).data == png.read_bytes()     # shown = saved, byte for byte
+    reproduce.record(STEM, {"x": 1.0})
+    assert (tmp_path / _env.LOCAL_FIGURES / f"{STEM}.json").exists()
+
+
+# ------------------------------------------------------------------ collection and pinsym reproduce
+def _conftest():
+    spec = importlib.util.spec_from_file_location("_notebooks_conftest", reproduce.NOTEBOOKS / "conftest.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_nbval_collects_the_canonical_notebooks_only(tmp_path):
+    hook = _conftest()
+    nbdir = reproduce.NOTEBOOKS
+    for stem in reproduce.CANONICAL:
+        assert hook.pytest_ignore_collect(nbdir / f"{stem}.ipynb", None) is None
+    assert hook.pytest_ignore_collect(nbdir / "02-single-node-pinning-c6.ipynb", None) is True
+    assert hook.pytest_ignore_collect(nbdir / "conftest.py", None) is None
+    assert hook.pytest_ignore_collect(tmp_path / "02-single-node-pinning-c6.ipynb", None) is None  # elsewhere: pytest's rules
+    # such a copy, saved in notebooks/: not collected
+    copy = nbdir / "02-single-node-pinning-c6.ipynb"
+    shutil.copy(nbdir / "02-single-node-pinning.ipynb", copy)
+    try:
+        assert hook.pytest_ignore_collect(copy, None) is True and not hook.is_collected(copy)
+    finally:
+        copy.unlink()
+
+
+def test_reproduce_runs_the_canonical_notebooks_only(tmp_path, monkeypatch, capsys):
+    nbdir = tmp_path / "notebooks"
+    nbdir.mkdir()
+    for stem in reproduce.CANONICAL + ("02-single-node-pinning-c6",):
+        (nbdir / f"{stem}.ipynb").write_text("{}")
+    monkeypatch.setattr(reproduce, "NOTEBOOKS", nbdir)
+    assert reproduce.notebook_stems() == list(reproduce.CANONICAL)
+    assert main(["reproduce", "--only", "02-single-node-pinning-c6"]) == 2
+    err = capsys.readouterr().err
+    assert "not a canonical notebook" in err and "02-single-node-pinning-c6" in err
+
+
+def test_reproduce_without_a_checkout_exits_nonzero(tmp_path, monkeypatch, capsys):
+    # pinsym installed into site-packages: no notebooks/ next to the package
+    monkeypatch.setattr(reproduce, "NOTEBOOKS", tmp_path / "site-packages" / "notebooks")
+    monkeypatch.setattr(reproduce, "FIGURES", tmp_path / "site-packages" / "figures")
+    assert reproduce.notebook_stems() == []
+    code = main(["reproduce"])
+    err = capsys.readouterr().err
+    assert code != 0
+    assert "checkout of the pinsym repository" in err and "pip install -e" in err, err
+    assert not (tmp_path / "site-packages" / "figures").exists()
+    with pytest.raises(reproduce.NotACheckoutError, match="pip install -e"):
+        reproduce.run_notebooks(only=["03-lambert-w-homogeneous"])
+    assert issubclass(reproduce.NotACheckoutError, PinsymError)
+
+
+# ------------------------------------------------------------------ edited copies, executed
+LAMBERT = "03-lambert-w-homogeneous"
+
+
+def _edited_copy(path, **values):
+    """A copy of notebook 03 at ``path`` whose parameters cell assigns ``values`` (repr'd) instead."""
+    nb = _notebook(LAMBERT)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    lines = cell.source.splitlines()
+    for name, value in values.items():
+        i = next(i for i, ln in enumerate(lines) if ln.startswith(f"{name} ="))
+        lines[i] = f"{name} = {value!r}"
+    cell.source = "\n".join(lines)
+    nbformat.write(nb, path)
+    return path
+
+
+def _figures_state():
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in sorted(reproduce.FIGURES.iterdir())}
+
+
+@pytest.fixture
+def kernel_env(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in (_env.FIGURES_ENV, _env.NOTEBOOK_ENV, "JPY_SESSION_NAME")}
+    env.update(reproduce.DETERMINISTIC_ENV)
+    return env
+
+
+def test_an_edited_copy_writes_where_configured_and_not_into_figures(tmp_path, kernel_env):
+    before = _figures_state()
+    work = tmp_path / "work"
+    work.mkdir()
+    path = _edited_copy(work / "03-lambert-w-homogeneous-small.ipynb", PINNED_SETS=[[0], ("every", 2)],
+                        CASES=[(1.0, 0.5), (1.0, 2.0)], EXTRA_PANELS=[(1.0, 2.0, 1)], K_ENGINE=8)
+    out = tmp_path / "out"
+    reproduce.execute(path, timeout=300, env=dict(kernel_env, **{_env.FIGURES_ENV: str(out)}))
+    assert _figures_state() == before                       # the repository's figures/: same bytes, same mtimes
+    assert sorted(p.name for p in out.iterdir()) == [f"{LAMBERT}.{s}" for s in ("json", "pdf", "png")]
+    assert reproduce.read_record(LAMBERT, directory=out) == {
+        "Lambert-W verdict = engine verdict": "4 of 4", "networks": 4, "stable networks": 3}
+    text = "".join(o.get("text", "") for c in nbformat.read(path, as_version=4).cells
+                   for o in c.get("outputs", []))
+    assert "not the canonical parameters" in text and "every 2nd" in text and str(out) in text
+    assert not (work / _env.LOCAL_FIGURES).exists()
+
+
+def test_a_failing_check_names_it_and_writes_nothing(tmp_path, kernel_env):
+    from nbclient.exceptions import CellExecutionError
+
+    before = _figures_state()
+    path = _edited_copy(tmp_path / "03-copy.ipynb", PINNED_SETS=[[0]], CASES=[(1.0, 0.5)], EXTRA_PANELS=[],
+                        BRANCHES=(0, 0))
+    with pytest.raises(CellExecutionError) as info:
+        reproduce.execute(path, timeout=300, env=kernel_env)     # output: pinsym-figures/ next to the copy
+    message = reproduce._last_error(info.value)
+    assert message.startswith("AssertionError: (1.0, 0.5, 'node 0'): an engine root is"), message
+    assert "Lambert-W root of the branches 0..0" in message
+    assert not (tmp_path / _env.LOCAL_FIGURES).exists()     # the check failed before anything was written
+    assert _figures_state() == before
