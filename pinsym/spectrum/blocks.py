@@ -66,8 +66,9 @@ unpinned) give ``lam = -1`` twice, node 0 (in-degree 0, pinned) ``W_j(-c tau_p) 
 ((-1+0j), -11.183255915896...)
 
 A star of four leaves, the leaves pinned: one class of four twins, a 2-node quotient (the leaf
-class, then the hub: ``B`` = one link from the hub to a leaf, four from the leaves to the hub)
-and the leaf's factor ``lam + 1 + e^{-lam}`` three times:
+class, then the hub: ``B`` = one link from the hub to a leaf, four from the leaves to the hub,
+symmetrised to ``sqrt(4 * 1) = 2`` both ways) and the leaf's factor ``lam + 1 + e^{-lam}`` three
+times:
 
 >>> G = np.zeros((5, 5)); G[0, 1:] = G[1:, 0] = 1.0
 >>> star = CharacteristicMatrix.from_arrays(G.sum(axis=1), G, [0., 1., 1., 1., 1.], c=1.0, tau_r=0.2, tau_p=1.0)
@@ -75,7 +76,7 @@ and the leaf's factor ``lam + 1 + e^{-lam}`` three times:
 [[1, 2, 3, 4]]
 >>> q, leaf = _factors(star)
 >>> q.n, q.A.tolist(), leaf
-(2, [[0.0, 1.0], [4.0, 0.0]], _Scalar(kk=1.0, cd=1.0, tp=1.0, mult=3, node=1))
+(2, [[0.0, 2.0], [2.0, 0.0]], _Scalar(kk=1.0, cd=1.0, tp=1.0, mult=3, node=1))
 """
 
 from __future__ import annotations
@@ -159,7 +160,13 @@ def _twins(kit):
 
 def _quotient(kit, classes):
     """The kit of the quotient of ``kit`` by the classes of twins ``classes``: one node per class
-    (its first node's ``k`` and ``d``) and per other node, ``B_CD = sum_{j in D} A_ij``."""
+    (its first node's ``k`` and ``d``) and per other node, ``B_CD = sum_{j in D} A_ij``.
+
+    For a symmetric ``A`` every member of ``C`` links to every member of ``D`` with one weight
+    ``a_CD``, so ``B_CD = |D| a_CD``, and ``S B S^{-1}`` with ``S = diag(sqrt|C|)`` is the
+    symmetric ``sqrt(|C| |D|) a_CD``: the quotient is built in that form (the same
+    determinant, ``S`` commutes with the diagonal terms), so it keeps the symmetric network's
+    normalisers and certificates."""
     from .._delta import CharacteristicMatrix
 
     n = kit.n
@@ -169,11 +176,18 @@ def _quotient(kit, classes):
     rest = np.flatnonzero(label < 0)
     label[rest] = len(classes) + np.arange(rest.size)
     reps = np.concatenate([np.array([t[0] for t in classes], dtype=int), rest])
-    P = sp.csr_matrix((np.ones(n), (np.arange(n), label)), shape=(n, reps.size))
     A = kit.A
-    B = (sp.csr_matrix(A)[reps] @ P) if sp.issparse(A) else (np.asarray(A)[reps] @ P.toarray())
-    if not sp.issparse(A):
-        B = np.asarray(B)
+    if kit.hermitian:
+        size = np.concatenate([np.array([t.size for t in classes], dtype=float), np.ones(rest.size)])
+        if sp.issparse(A):
+            R = sp.csr_matrix(A)[reps][:, reps].tocoo()
+            w = np.sqrt(size[R.row] * size[R.col])  # (a product of the two sizes: exactly symmetric)
+            B = sp.csr_matrix((R.data * w, (R.row, R.col)), shape=(reps.size, reps.size))
+        else:
+            B = np.asarray(A)[np.ix_(reps, reps)] * np.sqrt(size[:, None] * size[None, :])
+    else:
+        P = sp.csr_matrix((np.ones(n), (np.arange(n), label)), shape=(n, reps.size))
+        B = (sp.csr_matrix(A)[reps] @ P) if sp.issparse(A) else np.asarray(np.asarray(A)[reps] @ P.toarray())
     return CharacteristicMatrix.from_arrays(kit.k[reps], B, kit.d[reps], kit.c, kit.tau_r, kit.tau_p)
 
 
