@@ -292,3 +292,33 @@ def test_dense_fill_is_factorised_as_dense_with_the_same_roots():
     assert [r.multiplicity for r in a] == [r.multiplicity for r in b]
     for x, y in zip(a, b):
         assert abs(x.value - y.value) <= 1e-12 * max(1.0, abs(y.value))
+
+
+@pytest.mark.parametrize("tau", [1e3, 1e4])
+def test_long_pinning_delay_count_matches_the_asymptotic_density(tau):
+    # one pinned node, tau_r = 0: det Delta = det(lam + L) (1 + c e^{-lam tau} g(lam)) with
+    # g = [(lam + L)^{-1}]_00.  For large tau the roots near the axis solve e^{-lam tau} = -1/(c g):
+    # Re lam = ln|c g(j omega)| / tau, spaced 2 pi / tau in omega, so the number right of the axis
+    # is tau / (2 pi) * |{omega : |c g(j omega)| > 1}| + O(1) (the band's ends).  The measure is
+    # computed here from the resolvent on a fine grid, independently of the engine.
+    from scipy.optimize import brentq
+
+    L = nx.laplacian_matrix(nx.cycle_graph(6)).toarray().astype(float)
+    e0 = np.eye(6)[:, 0]
+
+    def excess(x):  # |c g(j omega)| - 1, c = 1
+        return abs(np.linalg.solve(1j * x * np.eye(6) + L, e0)[0]) - 1.0
+
+    # the band's ends, bracketed on a grid of omega > 0 (|g| < 1 beyond omega = 5; g(0) = inf)
+    # and refined to 1e-13: the measure is then exact far below one root spacing 2 pi / tau
+    w = np.linspace(1e-9, 5.0, 2001)
+    f = np.array([excess(x) for x in w])
+    ends = [brentq(excess, w[i], w[i + 1], xtol=1e-13) for i in np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:]))]
+    edges = np.concatenate([[0.0], ends])  # f > 0 from omega = 0 on
+    measure = 2.0 * sum(b - a for a, b in zip(edges[::2], edges[1::2]))  # both signs of omega
+    if len(edges) % 2:
+        raise AssertionError(f"the band does not close before omega = 5: {edges}")
+    predicted = measure * tau / (2 * np.pi)
+    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(6), pinned=[0], c=1.0, tau_p=tau)
+    count = ps.count_roots_right_of(net, 0.0)
+    assert abs(count - predicted) <= 2, (count, predicted)  # O(1): a root or so at each end of the band
