@@ -26,6 +26,18 @@ from .boundaries import StabilityBoundary, stability_boundary
 from .graphs import connected_gnp, pin_every, pin_random, read_edgelist
 from . import boundaries, charts, graphs, margins, paper, parallel, plotting, reproduce, sweeps
 
+
+
+def __getattr__(name):
+    """``pinsym.symbolic`` (the SymPy derivations) is imported on first use: SymPy takes about
+    0.7 s to import, which a command-line call that needs no derivation should not pay."""
+    if name == "symbolic":
+        import importlib
+
+        return importlib.import_module(".symbolic", __name__)
+    raise AttributeError(f"module 'pinsym' has no attribute {name!r}")
+
+
 __version__ = "0.1.0"  # the one place of the version (pyproject.toml reads it)
 
 __citation__ = """W. Lu and F. M. Atay, "Local pinning of networks of multi-agent systems with

@@ -149,3 +149,15 @@ def test_relative_imports_resolve_from_modules_and_packages():
         (1, "pinsym.paper.panels.x"), (2, "pinsym.errors")]
     assert imported_names("from . import ER_NETWORK\nfrom ..model import M\n", "pinsym.paper.panels") == [
         (1, "pinsym.paper.ER_NETWORK"), (2, "pinsym.model.M")]
+
+
+def test_import_pinsym_does_not_import_sympy():
+    # sympy takes about 0.7 s to import; a command-line call that needs no derivation skips it,
+    # and pinsym.symbolic still loads on first use
+    import subprocess
+    import sys
+
+    code = ("import sys, pinsym; assert 'sympy' not in sys.modules, 'sympy imported by import pinsym'; "
+            "pinsym.symbolic.lambdified; assert 'sympy' in sys.modules; print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr

@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 import mpmath as mp
 
 from .. import _validate as _v
-from .. import symbolic as sy
 from ..errors import AssumptionError, ConvergenceError
 
 __all__ = ["gershgorin_delay_bound", "tau_p_star", "GERSHGORIN_SCAN"]
@@ -146,6 +145,8 @@ def _gershgorin_tangency(c, l):
     """
     u_lo, u_hi = max(mp.mpf(0), c * c - 2 * c * l), c * c + 2 * c * l
     w_lo, w_hi = mp.sqrt(u_lo), mp.sqrt(u_hi)
+    from .. import symbolic as sy  # (imported when first needed: sympy costs 0.7 s of import pinsym)
+
     tau1 = sy.lambdified("gershgorin_first_zero")
     N = GERSHGORIN_SCAN
     ws = [w_lo + (w_hi - w_lo) * (i + mp.mpf(1) / 2) / N for i in range(N)]
@@ -172,6 +173,8 @@ def _gershgorin_tangency(c, l):
 
 
 def _tangency_newton(c, l, w0, t0, lo, hi, tau1):
+    from .. import symbolic as sy
+
     F = sy.lambdified("F")
     Fw = sy.lambdified("dF_domega")
     Ft = sy.lambdified("dF_dtau")

@@ -20,7 +20,6 @@ import numpy as np
 import scipy.special
 
 from .. import _validate as _v
-from .. import symbolic as sy
 from ..errors import AssumptionError
 from ._common import dense_A
 
@@ -106,6 +105,8 @@ def lambert_w_roots(net: PinnedNetwork, branches: Iterable[int] = range(-3, 4),
 
 
 def _lambert_w_roots_mp(M, l, tau, branches, dps):
+    from .. import symbolic as sy  # (imported when first needed: sympy costs 0.7 s of import pinsym)
+
     root = sy.lambdified("lambert_root")      # (mu, tau, l, k)
     with mp.workdps(dps):
         E = mp.eig(mp.matrix(M.tolist()), left=False, right=False)
