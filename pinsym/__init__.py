@@ -22,9 +22,10 @@ from .criteria import (SinglePinBound, SinglePinCurve, gershgorin_delay_bound, l
                        small_c_coefficients, small_c_estimate, small_c_slope, tau_p_star)
 from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponent, simulate
 from .margins import Crossing, DelayMargin, delay_margin
+from .sensitivity import root_sensitivity
 from .boundaries import StabilityBoundary, stability_boundary
 from .graphs import connected_gnp, pin_every, pin_random, read_edgelist
-from . import boundaries, charts, graphs, margins, paper, parallel, plotting, reproduce, sweeps
+from . import boundaries, charts, graphs, margins, paper, parallel, plotting, reproduce, sensitivity, sweeps
 
 
 
@@ -51,7 +52,7 @@ __all__ = [
     "single_pin_delay_curve", "single_pin_modal_weights", "lambert_w_roots", "small_c_slope",
     "small_c_coefficients", "small_c_estimate", "large_c_limit",
     "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",
-    "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary",
+    "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary", "root_sensitivity",
     "connected_gnp", "pin_every", "pin_random", "read_edgelist",
     "PinsymError", "ParameterError", "GraphFormatError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
     "AssumptionError", "ConvergenceError", "CertificateTooCostly", "CertificateWarning", "BudgetExceeded",

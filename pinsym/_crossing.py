@@ -249,8 +249,9 @@ def _converged(k, parameter, omega, v, w, iterations):
 
 
 def root_speed(k, parameter, lam, v, w):
-    """``dlam/dtau = -(w^H Delta_tau v) / (w^H Delta'(lam) v)`` of a simple root ``lam`` of the
-    kit ``k`` (at its own delays), ``v``, ``w`` its right and left null vectors."""
+    """``dlam/dp = -(w^H Delta_p v) / (w^H Delta'(lam) v)`` of a simple root ``lam`` of the kit
+    ``k`` (at its own parameters) for ``p`` = ``"tau_p"``, ``"tau_r"`` or ``"c"``, ``v``, ``w``
+    its right and left null vectors."""
     den = np.vdot(w, k.d_lam(lam, v))
     if den == 0:
         return complex(np.nan, np.nan)

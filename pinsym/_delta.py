@@ -297,9 +297,11 @@ class CharacteristicMatrix:
         return (self.tau_r * er) * Az + (diag if np.ndim(z) == 1 else diag[:, None]) * z
 
     def d_delay(self, lam, parameter, z):
-        """``(d Delta / d tau) z`` for ``parameter`` ``"tau_p"`` (``-c lam e^{-lam tau_p} D z``) or
-        ``"tau_r"`` (``lam e^{-lam tau_r} A z``)."""
+        """``(d Delta / d p) z`` for ``parameter`` ``"tau_p"`` (``-c lam e^{-lam tau_p} D z``),
+        ``"tau_r"`` (``lam e^{-lam tau_r} A z``) or ``"c"`` (``e^{-lam tau_p} D z``)."""
         er, ep = self.exps(lam)
+        if parameter == "c":
+            return ep * (self.d * z if np.ndim(z) == 1 else self.d[:, None] * z)
         if parameter == "tau_p":
             dz = self.d * z if np.ndim(z) == 1 else self.d[:, None] * z
             return -self.c * lam * ep * dz
