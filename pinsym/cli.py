@@ -243,7 +243,8 @@ def _analyze(args):
     else:
         print("roots in the closed right half-plane: " + (f"at least {n_rhp} (those found; not counted)" if n_rhp
                                                           else "none found (not counted)"))
-    print("hypothesis (H): " + ("holds" if not bad else f"fails, unpinned source components {bad}"))
+    shown = bad if len(bad) <= 10 else f"{bad[:10]} and {len(bad) - 10} more (--json lists all)"
+    print("hypothesis (H): " + ("holds" if not bad else f"fails, {len(bad)} unpinned source components {shown}"))
     if zero:
         verdict = (f"not stable: lam = 0 is an exact root of multiplicity {zero} "
                    f"({'c = 0' if net.c == 0 else 'hypothesis (H) fails'}), {n_rhp - zero} root(s) with Re > 0")

@@ -281,8 +281,6 @@ def read_edgelist(path: str | os.PathLike, *, directed: bool = False, delimiter:
             if delimiter is not None and delimiter.strip() and line.endswith(delimiter):
                 line = line[: -len(delimiter)]
         fields = [t.strip() for t in (line.split(delimiter) if delimiter is not None else line.split())]
-        if delimiter is not None:
-            fields = [t for t in fields if t != ""] if not delimiter.strip() else fields
         if any(t == "" for t in fields):
             raise bad(lineno, raw, f"an empty field (fields separated by {where})")
         if len(fields) < 2:

@@ -298,7 +298,10 @@ def output_dir(stem, params, directory=None, notebook=None):
     ParameterError
         For a stem that is not a plain file stem.
     """
-    if not isinstance(stem, str) or not stem or "/" in stem or "\\" in stem or stem.endswith(".ipynb"):
+    from .plotting import _check_stem
+
+    _check_stem(stem)
+    if stem.endswith(".ipynb"):
         raise ParameterError(f"stem: expected a notebook stem like '02-single-node-pinning', got {stem!r}")
     if directory is not None:
         return Path(directory)
@@ -365,9 +368,6 @@ def execute(path, timeout=900, env=None):
     _clean(nb)
     nbformat.write(nb, path)
     return time.perf_counter() - t0
-
-
-_execute = execute
 
 
 def _clean(nb):

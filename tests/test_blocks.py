@@ -59,7 +59,7 @@ def test_singleton_roots_are_the_lambert_branches():
     # a pinned node with in-degree 2 alone in its block: lam = -2 + W_j(-c tp e^{2 tp}) / tp
     A = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
     kit = ps.spectrum._kit(ps.PinnedNetwork(np.diag(A.sum(1)) - A, pinned=[0, 2], c=3.0, tau_r=0.1, tau_p=0.7))
-    got = blocks._singleton_roots(kit, 2, 6)
+    got = blocks._scalar_roots(blocks._node_factor(kit, 2), 6)
     with mp.workdps(30):
         x = -3.0 * 0.7 * mp.e ** (1.0 * 0.7)
         ref = sorted((complex(-1 + mp.lambertw(x, j) / 0.7) for j in range(-5, 5)),
@@ -77,13 +77,13 @@ def test_roots_at_the_branch_point():
     tp = 0.5
     c = np.exp(-1.0) / tp
     kit = ps.spectrum._kit(ps.PinnedNetwork([[0.0]], pinned=[0], c=c, tau_p=tp))
-    got = blocks._singleton_roots(kit, 0, 2)
+    got = blocks._scalar_roots(blocks._node_factor(kit, 0), 2)
     assert sum(r.multiplicity for r in got[:2]) == 2
     with mp.workdps(30):
         ref = [complex(mp.lambertw(-mp.mpf(c) * tp, j) / tp) for j in (0, -1)]
     for r in got[:2]:
         assert min(abs(r.value - z) for z in ref) <= 1e-7  # sqrt(eps): the roots' conditioning
-    assert blocks._singleton_count(kit, 0, -2.1) == 2
+    assert blocks._scalar_count(blocks._node_factor(kit, 0), -2.1) == 2
     from pinsym.spectrum.lambert import _scalar_zeros
     assert _scalar_zeros(0.0, c, tp, -2.1).size == 2
 

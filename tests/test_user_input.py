@@ -59,6 +59,8 @@ def test_a_comma_line_in_a_whitespace_file_is_refused(tmp_path):
         ps.read_edgelist(path)
     G = ps.read_edgelist(write(tmp_path, "c.csv", "0,1\n2,3\n1,2,2.5\n"), delimiter=",")
     assert sorted(G.edges(data="weight")) == [(0, 1, 1.0), (1, 2, 2.5), (2, 3, 1.0)]
+    with pytest.raises(GraphFormatError, match=r"line 2: an empty field \(fields separated by a tab\)"):
+        ps.read_edgelist(write(tmp_path, "t.tsv", "a b\tc\n1\t\t2\n"), delimiter="\t")
 
 
 def test_duplicate_edges_are_summed_and_listed_or_refused(tmp_path):
@@ -170,7 +172,11 @@ def test_cli_speaks_labels(tmp_path):
     res = json.loads(out)
     assert res["unpinned_source_components"] == [["c"]] and res["pinned"] == ["a"]
     code, out, err = cli("analyze", "--graph", str(path), "--directed", "--pinned", "a", "--c", "1", "--k", "1")
-    assert "hypothesis (H): fails, unpinned source components [['c']]" in out
+    assert "hypothesis (H): fails, 1 unpinned source components [['c']]" in out
+    # many: the text shows ten (JSON all); a star of 12 leaves pointing at an unpinned hub
+    many = write(tmp_path, "m.txt", "".join(f"l{i} hub\n" for i in range(12)))
+    code, out, err = cli("analyze", "--graph", str(many), "--directed", "--pinned", "hub", "--c", "1", "--k", "1")
+    assert "fails, 12 unpinned source components [['l0'], " in out and "and 2 more (--json lists all)" in out
     code, out, err = cli("analyze", "--graph", str(path), "--directed", "--pinned", "a,a", "--c", "1")
     assert code == 2 and "pinned: node 'a' is listed more than once" in err
 

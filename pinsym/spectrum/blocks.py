@@ -46,6 +46,7 @@ block and take the generic path unchanged.
 :func:`_twins`                   the classes of twins of a kit (index arrays of two nodes or more)
 :func:`_quotient`                the kit of the quotient by the classes of twins
 :func:`_sub`                     the kit of one block
+:func:`_node_factor`             one node's factor ``lam + k_i + c d_i e^{-lam tau_p}``
 :func:`_scalar_roots`            the rightmost roots of a one-node factor, in closed form
 :func:`_scalar_count`            the roots of a one-node factor right of a line
 :func:`_merge`                   the roots of the factors as the roots of the network
@@ -62,7 +63,7 @@ unpinned) give ``lam = -1`` twice, node 0 (in-degree 0, pinned) ``W_j(-c tau_p) 
 >>> kit = CharacteristicMatrix.from_arrays(A.sum(axis=1), A, [1., 0., 0.], c=10.0, tau_r=0.5, tau_p=0.01)
 >>> [b.tolist() for b in _components(kit)]
 [[0], [1], [2]]
->>> _singleton_roots(kit, 1, 1)[0].value, _singleton_roots(kit, 0, 1)[0].value.real
+>>> _scalar_roots(_node_factor(kit, 1), 1)[0].value, _scalar_roots(_node_factor(kit, 0), 1)[0].value.real
 ((-1+0j), -11.183255915896...)
 
 A star of four leaves, the leaves pinned: one class of four twins, a 2-node quotient (the leaf
@@ -92,7 +93,7 @@ from .lambert import _lambertw_log, _scalar_zeros
 from .results import Root
 
 __all__ = ["_factors", "_Scalar", "_components", "_twins", "_quotient", "_sub", "_scalar_roots",
-           "_scalar_count", "_singleton_roots", "_singleton_count", "_merge"]
+           "_scalar_count", "_node_factor", "_merge"]
 
 
 class _Scalar(NamedTuple):
@@ -115,14 +116,12 @@ def _factors(kit):
         return kit._factors
     blocks = _components(kit)
     if blocks is not None:
-        out = [_Scalar(*_scalar(kit, int(b[0])), 1, int(b[0])) if _is_singleton(kit, b) else _sub(kit, b)
-               for b in blocks]
+        out = [_node_factor(kit, b[0]) if _is_singleton(kit, b) else _sub(kit, b) for b in blocks]
     else:
         classes = _twins(kit)
         out = None
         if classes:
-            out = [_quotient(kit, classes)] + [_Scalar(*_scalar(kit, int(t[0])), int(t.size) - 1, int(t[0]))
-                                               for t in classes]
+            out = [_quotient(kit, classes)] + [_node_factor(kit, t[0], t.size - 1) for t in classes]
     kit._factors = out
     return out
 
@@ -225,24 +224,14 @@ def _is_singleton(kit, idx):
     return float(kit.A[i, i]) == 0.0
 
 
-def _scalar(kit, i):
-    """``(k_i, c d_i, tau_p)`` of node ``i``'s factor ``lam + k_i + c d_i e^{-lam tau_p}``."""
-    return float(kit.k[i]), float(kit.c * kit.d[i]), float(kit.tau_p)
+def _node_factor(kit, i, mult=1):
+    """Node ``i``'s factor ``(lam + k_i + c d_i e^{-lam tau_p})^mult`` as a :class:`_Scalar`."""
+    return _Scalar(float(kit.k[i]), float(kit.c * kit.d[i]), float(kit.tau_p), int(mult), int(i))
 
 
 def _residual(lam, kk, cd, tp):
     e = np.exp(-lam * tp)
     return float(abs(lam + kk + cd * e) / max(abs(lam) + abs(kk) + cd * abs(e), 1e-300))
-
-
-def _singleton_roots(kit, i, count):
-    """:func:`_scalar_roots` of node ``i``'s factor ``lam + k_i + c d_i e^{-lam tau_p}``."""
-    return _scalar_roots(_Scalar(*_scalar(kit, i), 1, i), count)
-
-
-def _singleton_count(kit, i, alpha):
-    """:func:`_scalar_count` of node ``i``'s factor ``lam + k_i + c d_i e^{-lam tau_p}``."""
-    return _scalar_count(_Scalar(*_scalar(kit, i), 1, i), alpha)
 
 
 def _scalar_complete(f):
