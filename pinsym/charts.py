@@ -416,11 +416,11 @@ class _Plane:
             u = u + du
             size = np.abs(du * (weights if weights is not None else 1.0 / np.maximum(np.abs(u), 1.0))).max()
             if size <= _NEWTON_TOL:
-                M = self.matrix(u)
-                res = self.residual(u, M, v)
-                if res > _MAX_RESIDUAL:
-                    return None
-                return u, v, w, g, it, res
+                # the backward error of the new point with the last vector v (an upper bound
+                # of its own); above the bound, one more iteration refreshes v
+                res = self.residual(u, self.matrix(u), v)
+                if res <= _MAX_RESIDUAL:
+                    return u, v, w, g, it, res
         return None
 
 
@@ -483,17 +483,24 @@ class _Tracer:
         fwd = self._half(start, t0)
         if fwd["end"] == "closed":
             pts = fwd
-            return (np.array(pts["u"]), np.array(pts["g"]), np.array(pts["res"]), ("closed", "closed"))
+            return (np.array(pts["u"]), np.array(pts["g"]), np.array(pts["res"]), ("closed", "closed"),
+                    pts["lines"], pts["edges"])
         bwd = self._half(start, -t0)
+        L = len(bwd["u"])
         u = bwd["u"][::-1] + fwd["u"][1:]
         g = bwd["g"][::-1] + fwd["g"][1:]
         res = bwd["res"][::-1] + fwd["res"][1:]
-        return np.array(u), np.array(g), np.array(res), (bwd["end"], fwd["end"])
+        # a crossing between points i - 1 and i of a half lies just before point L - i (bwd)
+        # or L - 1 + i (fwd) of the joined curve
+        edges = {(k, L - i): e for (k, i), e in bwd["edges"].items()}
+        edges.update({(k, L - 1 + i): e for (k, i), e in fwd["edges"].items()})
+        return (np.array(u), np.array(g), np.array(res), (bwd["end"], fwd["end"]),
+                bwd["lines"] + fwd["lines"], edges)
 
     def _half(self, start, t):
         u, v, w, g, _, res = start
         u0 = np.array(u)
-        pts = {"u": [np.array(u)], "g": [g], "res": [res], "end": ""}
+        pts = {"u": [np.array(u)], "g": [g], "res": [res], "end": "", "lines": [], "edges": {}}
         h = self.step
         far = 0.0                       # the farthest the curve has gone from u0 (fine weights)
         t_start = t
@@ -528,11 +535,13 @@ class _Tracer:
                     e = self.p.correct(u, v, w, np.array([0.0, 1.0, 0.0]), edge)
                 if e is not None:
                     e[0][1] = edge          # exactly on the edge (Newton leaves it within rounding)
+                    self._hits(u, e[0], e[1], e[2], len(pts["u"]), pts)
                     pts["u"].append(e[0])
                     pts["g"].append(e[3])
                     pts["res"].append(e[5])
                 pts["end"] = "x=lo" if edge == self.xlo else "x=hi"
                 return pts
+            self._hits(u, un, vn, wn, len(pts["u"]), pts)
             pts["u"].append(un)
             pts["g"].append(gn)
             pts["res"].append(rn)
@@ -558,6 +567,26 @@ class _Tracer:
             u, v, w, t = un, vn, wn, t_new
             if its <= 3:
                 h = min(1.5 * h, self.step)
+
+    def _hits(self, u, un, v, w, i, pts):
+        """Solve, with the null vectors ``v``, ``w`` of ``un``, the points of the step
+        ``u -> un`` (before point ``i``) on the seed lines (``pts["lines"]``) and those where a
+        branch ``k`` meets the window's lower or upper edge (``pts["edges"][(k, i)]``)."""
+        xa, xb = u[1], un[1]
+        for li, xv in enumerate(self.lines):
+            if min(xa, xb) < xv <= max(xa, xb) or xb == xv:
+                f = (xv - xa) / (xb - xa) if xb != xa else 1.0
+                e = self.p.correct(u + f * (un - u), v, w, np.array([0.0, 1.0, 0.0]), xv)
+                if e is not None:
+                    pts["lines"].append((li, e[0]))
+        for edge in (self.ylo, self.yhi):
+            qa = (edge * u[0] - u[2]) / (2 * np.pi)
+            qb = (edge * un[0] - un[2]) / (2 * np.pi)
+            for k in range(int(np.floor(min(qa, qb))) + 1, int(np.floor(max(qa, qb))) + 1):
+                e = self.edge_y(u, un, k, edge, v, w)
+                if e is not None:
+                    e[0][2] = edge * e[0][0] - 2 * np.pi * k     # exactly on the edge
+                    pts["edges"][(k, i)] = (edge, e)
 
     def edge_y(self, ua, ub, k, edge, v, w):
         """The point between ``ua`` and ``ub`` on which branch ``k`` has ``y = edge``."""
@@ -639,26 +668,6 @@ def _seeds(net, plane, tracer, lines, n_omega):
     return out
 
 
-def _intersections(u, lines, li_skip=None):
-    """``[(line index, point)]`` where the polyline ``u`` (points ``(omega, x, theta)``)
-    crosses the lines ``x = lines[i]`` (linear interpolation)."""
-    out = []
-    x = u[:, 1]
-    tol = 1e-12 * (abs(lines[-1] - lines[0]) + 1.0)
-    for li, xv in enumerate(lines):
-        s = x - xv
-        s[np.abs(s) <= tol] = 0.0
-        for i in range(len(x) - 1):
-            if s[i] == 0:
-                out.append((li, u[i]))
-            elif s[i] * s[i + 1] < 0:
-                f = s[i] / (s[i] - s[i + 1])
-                out.append((li, u[i] + f * (u[i + 1] - u[i])))
-        if len(x) and s[-1] == 0:
-            out.append((li, u[-1]))
-    return out
-
-
 def _same(a, b):
     d_om = abs(a[0] - b[0]) / max(abs(a[0]), abs(b[0]))
     d_th = abs((a[2] - b[2] + np.pi) % (2 * np.pi) - np.pi)
@@ -666,8 +675,10 @@ def _same(a, b):
 
 
 # ====================================================================================== branches
-def _branches(tracer, u, g, res, ends, ci, mult, xw, yw, swap):
-    """The window's branches ``y = (theta + 2 pi k) / omega`` of one traced curve."""
+def _branches(tracer, u, g, res, ends, edges, ci, mult, xw, yw, swap):
+    """The window's branches ``y = (theta + 2 pi k) / omega`` of one traced curve; ``edges``
+    the points solved on the window's lower and upper edges, ``(k, i) -> (edge, point)`` for a
+    crossing of branch ``k`` just before point ``i``."""
     ylo, yhi = tracer.ylo, tracer.yhi
     om, th = u[:, 0], u[:, 2]
     kmin = int(np.ceil(np.min((ylo * om - th) / (2 * np.pi)) - 1e-12))
@@ -690,16 +701,14 @@ def _branches(tracer, u, g, res, ends, ci, mult, xw, yw, swap):
             e0 = ends[0] if i0 == 0 else ""
             e1 = ends[1] if i1 == len(y) - 1 else ""
             if i0 > 0:
-                edge = ylo if y[i0 - 1] < ylo else yhi
-                pt = tracer.edge_y(u[i0 - 1], u[i0], k, edge, _unit_guess(tracer), _unit_guess(tracer))
+                edge, pt = _edge_point(tracer, edges, k, i0, u[i0 - 1], u[i0], y[i0 - 1])
                 if pt is not None:
                     pu.insert(0, pt[0])
                     pg.insert(0, pt[3])
                     pr.append(pt[5])
                 e0 = "y=lo" if edge == ylo else "y=hi"
             if i1 < len(y) - 1:
-                edge = ylo if y[i1 + 1] < ylo else yhi
-                pt = tracer.edge_y(u[i1], u[i1 + 1], k, edge, _unit_guess(tracer), _unit_guess(tracer))
+                edge, pt = _edge_point(tracer, edges, k, i1 + 1, u[i1], u[i1 + 1], y[i1 + 1])
                 if pt is not None:
                     pu.append(pt[0])
                     pg.append(pt[3])
@@ -709,6 +718,20 @@ def _branches(tracer, u, g, res, ends, ci, mult, xw, yw, swap):
             yy = (pu[:, 2] + 2 * np.pi * k) / pu[:, 0]
             out.append(_curve(pu, np.array(pg), yy, k, ci, mult, (e0, e1), max(pr), xw, yw, swap))
     return out
+
+
+def _edge_point(tracer, edges, k, i, ua, ub, y_out):
+    """The solved point of branch ``k`` on the window's edge between points ``i - 1`` and
+    ``i`` (``y_out`` the branch's value at the point outside); solved again from a generic
+    starting vector if the trace did not solve it."""
+    edge = tracer.ylo if y_out < tracer.ylo else tracer.yhi
+    hit = edges.get((k, i))
+    if hit is not None and hit[0] == edge:
+        return edge, hit[1]
+    pt = tracer.edge_y(ua, ub, k, edge, tracer._guess, tracer._guess)
+    if pt is not None:
+        pt[0][2] = edge * pt[0][0] - 2 * np.pi * k
+    return edge, pt
 
 
 def _unit_guess(tracer):
@@ -831,6 +854,7 @@ def _crossing_curves(net, xw, yw, ix, iy, swap, lines, n_omega, step, progress):
     rng = np.random.default_rng(20261217)
     tracer._guess = _unit_vec(rng, net.n)
     xs = np.linspace(ix[1], ix[2], lines)
+    tracer.lines = xs
     raw = _seeds(net, plane, tracer, xs, n_omega)
     done = []                       # traced points of every curve, to recognise seeds on them
     curves = []
@@ -854,12 +878,10 @@ def _crossing_curves(net, xw, yw, ix, iy, swap, lines, n_omega, step, progress):
         if any(_same(q, start[0]) for l2, q in done if l2 == li):
             continue
         mult = _multiplicity(plane, start[0])
-        u, g, res, ends = tracer.trace(start, mult)
-        # the exact points where this curve meets the seed lines
-        for l2, q in _intersections(u, xs):
-            e = plane.correct(q, start[1], start[2], np.array([0.0, 1.0, 0.0]), xs[l2])
-            done.append((l2, e[0] if e is not None else q))
-        curves += _branches(tracer, u, g, res, ends, traced, mult, xw, yw, swap)
+        u, g, res, ends, hits, edges = tracer.trace(start, mult)
+        done += hits                # the exact points where this curve meets the seed lines
+        done.append((li, start[0]))
+        curves += _branches(tracer, u, g, res, ends, edges, traced, mult, xw, yw, swap)
         traced += 1
     if bar is not None:
         bar.close()
