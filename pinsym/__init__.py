@@ -24,6 +24,7 @@ from .simulate import LyapunovEstimate, Trajectory, default_dt, lyapunov_exponen
 from .margins import Crossing, DelayMargin, delay_margin
 from .sensitivity import root_sensitivity
 from .boundaries import StabilityBoundary, stability_boundary
+from .charts import ChartInconsistency, CrossingCurve, CrossingCurves, StabilityChart, crossing_curves, stability_chart
 from .graphs import connected_gnp, pin_every, pin_random, read_edgelist
 from . import boundaries, charts, graphs, margins, paper, parallel, plotting, reproduce, sensitivity, sweeps
 
@@ -53,7 +54,9 @@ __all__ = [
     "small_c_coefficients", "small_c_estimate", "large_c_limit",
     "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",
     "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary", "root_sensitivity",
+    "crossing_curves", "stability_chart", "CrossingCurve", "CrossingCurves", "StabilityChart",
     "connected_gnp", "pin_every", "pin_random", "read_edgelist",
     "PinsymError", "ParameterError", "GraphFormatError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
     "AssumptionError", "ConvergenceError", "CertificateTooCostly", "CertificateWarning", "BudgetExceeded",
+    "ChartInconsistency",
 ]

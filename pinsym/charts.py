@@ -88,6 +88,7 @@ from __future__ import annotations
 import importlib
 import math
 import warnings
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -900,7 +901,7 @@ def stability_chart(net: PinnedNetwork, x: Sequence = ("c", 0.1, 10.0), y: Seque
                     resolution: Sequence[int] = RESOLUTION, xscale: str = "linear", yscale: str = "linear",
                     decay: Sequence[int] | None = None, curves: CrossingCurves | None = None,
                     lines: int = LINES, n_omega: int = N_OMEGA, step: float = STEP,
-                    min_cells: int = MIN_CELLS, executor=None, max_seconds: float | None = None,
+                    min_cells: int = MIN_CELLS, executor: Executor | str | None = None, max_seconds: float | None = None,
                     progress: bool = False) -> StabilityChart:
     """The exact stability chart of a window: its regions, each with the number of roots in
     the open right half-plane, certified.

@@ -193,15 +193,22 @@ def stability_chart(boundary, bounds=None, ax=None, *, ylim=None, xscale="log", 
                     xlabel="pinning strength $c$", ylabel=None, boundary_label=None,
                     region_labels=("stable (exact)", "unstable (exact)"), boundary_kw=None,
                     legend=True):
-    """Draw the stable and unstable regions of a stability boundary, the boundary and bounds.
+    """Draw the stable and unstable regions of a stability boundary or of an exact stability
+    chart, with the boundary or crossing curves, and bounds.
 
     Parameters
     ----------
-    boundary : StabilityBoundary
-        Or anything with ``x`` (or ``cs``), ``values`` (the margins ``tau*(x)``) and
-        ``parameter``; in any order of ``x`` (drawn sorted).  ``values`` of ``inf`` (stable up
-        to the largest delay examined) and ``0`` (unstable at zero delay) are drawn as the
-        edges of the plot.
+    boundary : StabilityBoundary or StabilityChart
+        A :class:`pinsym.boundaries.StabilityBoundary` (or anything with ``x`` (or ``cs``),
+        ``values`` (the margins ``tau*(x)``) and ``parameter``; in any order of ``x``, drawn
+        sorted; ``values`` of ``inf`` (stable up to the largest delay examined) and ``0``
+        (unstable at zero delay) are drawn as the edges of the plot).  Or a
+        :class:`pinsym.charts.StabilityChart`: every region shaded and labelled by its number
+        of roots in the right half-plane (certified counts in bold), the crossing curves in
+        black with ticks on the side where roots enter the right half-plane, and the decay
+        rate's contours if the chart has them; ``ylim``, ``xlabel``, ``ylabel``,
+        ``boundary_label``, ``region_labels`` and ``boundary_kw`` do not apply, and the scales
+        default to linear.
     bounds : dict, optional
         ``label -> (x, y)`` or ``label -> (x, y, style)`` curves drawn over the regions, e.g.
         Proposition 1's ``tau_p*`` or Proposition single_pin_thm1's ``tau_p^M``; ``style``
@@ -244,6 +251,9 @@ def stability_chart(boundary, bounds=None, ax=None, *, ylim=None, xscale="log", 
     import matplotlib.pyplot as plt
     import numpy as np
 
+    if hasattr(boundary, "region") and hasattr(boundary, "counts"):
+        return _chart(boundary, bounds, ax, xscale=xscale if xscale != "log" else None,
+                      yscale=yscale if yscale != "log" else None, legend=legend)
     x, tau, parameter = _boundary_arrays(boundary)
     if ax is None:
         _, ax = plt.subplots()
@@ -273,6 +283,80 @@ def stability_chart(boundary, bounds=None, ax=None, *, ylim=None, xscale="log", 
     if legend:
         ax.legend()
     return ax
+
+
+#: Axis labels of the chart parameters.
+PARAMETER_LABELS = {"c": "pinning strength $c$", "tau_r": r"transmission delay $\tau_r$",
+                    "tau_p": r"pinning delay $\tau_p$"}
+
+
+def _chart(chart, bounds, ax, *, xscale=None, yscale=None, legend=True, ticks=4):
+    """The drawing of :func:`stability_chart` for a :class:`pinsym.charts.StabilityChart`."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    if ax is None:
+        _, ax = plt.subplots()
+    (xn, x0, x1), (yn, y0, y1) = chart.x, chart.y
+    xs, ys = np.asarray(chart.xs, float), np.asarray(chart.ys, float)
+    counts = np.asarray(chart.counts, dtype=int)
+    grid = counts[np.asarray(chart.region)]
+    levels = np.unique(counts)
+    shades = ["#ffffff"] + [plt.get_cmap("Reds")(0.15 + 0.6 * i / max(1, levels.size - 1))
+                            for i in range(levels.size)]
+    cmap = ListedColormap([COLORS["stable"] if lv == 0 else shades[i + 1] for i, lv in enumerate(levels)])
+    bounds_c = np.concatenate([levels - 0.5, [levels[-1] + 0.5]])
+    edges_x = _cell_edges(xs, x0, x1)
+    edges_y = _cell_edges(ys, y0, y1)
+    ax.pcolormesh(edges_x, edges_y, grid, cmap=cmap, norm=BoundaryNorm(bounds_c, cmap.N),
+                  shading="flat", rasterized=True, zorder=0)
+    sizes = np.bincount(np.asarray(chart.region).ravel(), minlength=counts.size)
+    big = sizes >= max(1, 0.004 * grid.size)
+    confirmed = tuple(getattr(chart, "confirmed", ())) or (True,) * counts.size
+    for r, (px, py) in enumerate(chart.points):
+        if big[r]:
+            ax.text(px, py, str(counts[r]), ha="center", va="center", fontsize=8, zorder=4,
+                    fontweight="bold" if confirmed[r] else "normal")
+    sx, sy = (x1 - x0), (y1 - y0)
+    for j, b in enumerate(getattr(chart.curves, "curves", ()) or ()):
+        ax.plot(b.x, b.y, color=COLORS["exact"], lw=1.0, zorder=3,
+                label="crossing curves (a root on the axis)" if j == 0 else None)
+        for k in np.linspace(0, b.x.size - 1, ticks + 2)[1:-1].astype(int):
+            gx, gy = b.dx[k] * sx, b.dy[k] * sy          # towards more roots on the right
+            nrm = np.hypot(gx, gy)
+            if nrm > 0:
+                ax.plot([b.x[k], b.x[k] + 0.02 * gx / nrm * sx], [b.y[k], b.y[k] + 0.02 * gy / nrm * sy],
+                        color=COLORS["exact"], lw=1.0, zorder=3)
+    if getattr(chart, "decay", None) is not None:
+        cs = ax.contour(chart.decay_xs, chart.decay_ys, chart.decay, colors="tab:blue",
+                        linewidths=0.8, zorder=2)
+        ax.clabel(cs, fontsize=7, fmt="%.2g")
+    for j, (label, curve) in enumerate((bounds or {}).items()):
+        bx, by = np.asarray(curve[0], dtype=float), np.asarray(curve[1], dtype=float)
+        style = dict(curve[2]) if len(curve) > 2 else dict(BOUND_STYLES[j % len(BOUND_STYLES)])
+        o = np.argsort(bx, kind="stable")
+        ax.plot(bx[o], by[o], label=label, zorder=3, **style)
+    if xscale:
+        ax.set_xscale(xscale)
+    if yscale:
+        ax.set_yscale(yscale)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_xlabel(PARAMETER_LABELS.get(xn, xn))
+    ax.set_ylabel(PARAMETER_LABELS.get(yn, yn))
+    ax.grid(False)
+    if legend:
+        ax.legend(loc="upper right", fontsize=8)
+    return ax
+
+
+def _cell_edges(centres, lo, hi):
+    """The edges of grid cells with the given centres inside ``[lo, hi]``."""
+    import numpy as np
+
+    mid = 0.5 * (centres[1:] + centres[:-1])
+    return np.concatenate([[lo], mid, [hi]])
 
 
 def root_plot(roots, ax=None, *, label=None, annotate=True, axis_kw=None, **kw):
