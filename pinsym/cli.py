@@ -1,4 +1,5 @@
-"""Command line: ``pinsym analyze`` (one network) and ``pinsym reproduce`` (the paper's figures).
+"""Command line: ``pinsym analyze`` (one network), ``pinsym chart`` (its exact stability chart in a
+parameter plane) and ``pinsym reproduce`` (the paper's figures).
 
 Bad arguments give a one-line error on stderr and exit code 2, never a traceback.
 
@@ -40,6 +41,35 @@ def _build_parser():
     p.add_argument("--version", action="version", version=f"pinsym {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     a = sub.add_parser("analyze", help="rightmost roots, stability verdict and hypothesis (H) of one network")
+    _network_arguments(a, c_required=True)
+    a.add_argument("--k", type=int, default=6, help="number of rightmost roots to print (default 6)")
+    a.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    a.add_argument("--max-seconds", type=float, default=None,
+                   help="budget of each computation; when it runs out the verdict says it is not certified")
+    a.add_argument("--certify", action="store_true",
+                   help="certify the verdict whatever it costs (by default a count predicted to take more "
+                        "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 60 s is not run, and the verdict says so)")
+    ch = sub.add_parser("chart", help="exact stability chart of one network: crossing curves and regions "
+                                      "with their unstable-root counts in a parameter plane")
+    _network_arguments(ch, c_required=False)
+    ch.add_argument("--x", required=True, metavar="NAME:LO:HI",
+                    help="abscissa: c, tau_r or tau_p and its range, e.g. c:0.1:10")
+    ch.add_argument("--y", required=True, metavar="NAME:LO:HI", help="ordinate, e.g. tau_p:0:5 (one axis a delay)")
+    ch.add_argument("--resolution", default="160x120", metavar="NXxNY", help="grid of the regions (default 160x120)")
+    ch.add_argument("--lines", type=int, default=9, help="seed lines across the window (default 9)")
+    ch.add_argument("--out", default=None, help="write the chart's figure here (.png or .pdf)")
+    ch.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    ch.add_argument("--max-seconds", type=float, default=None, help="time budget of the chart")
+    r = sub.add_parser("reproduce", help="execute the notebooks, regenerate figures/ and print the table "
+                                         "quantity | paper | this run")
+    r.add_argument("--only", action="append", default=None, metavar="STEM",
+                   help="run only this notebook, a stem of pinsym.reproduce.CANONICAL (e.g. 02-single-node-pinning)")
+    r.add_argument("--jobs", type=int, default=1, help="notebooks run in parallel (default 1)")
+    return p
+
+
+def _network_arguments(a, c_required):
+    """The arguments that describe one network (``analyze`` and ``chart``)."""
     a.add_argument("--graph", required=True,
                    help="edge-list or GraphML file, or a built-in: ring:N, path:N, star:N, complete:N, "
                         "grid:RxC, karate, er:N:p:seed")
@@ -53,22 +83,12 @@ def _build_parser():
                         "(default, as for multigraphs; a note says which) or refuse")
     a.add_argument("--weight", default="weight", help="edge attribute holding weights (default: weight)")
     a.add_argument("--pinned", required=True, help="comma-separated pinned node labels, e.g. 0,5")
-    a.add_argument("--c", type=float, required=True, help="pinning strength c >= 0")
+    if c_required:
+        a.add_argument("--c", type=float, required=True, help="pinning strength c >= 0")
+    else:
+        a.add_argument("--c", type=float, default=1.0, help="pinning strength c > 0 when it is not an axis (default 1)")
     a.add_argument("--tau-r", type=float, default=0.0, help="transmission delay (default 0)")
     a.add_argument("--tau-p", type=float, default=0.0, help="pinning delay (default 0)")
-    a.add_argument("--k", type=int, default=6, help="number of rightmost roots to print (default 6)")
-    a.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    a.add_argument("--max-seconds", type=float, default=None,
-                   help="budget of each computation; when it runs out the verdict says it is not certified")
-    a.add_argument("--certify", action="store_true",
-                   help="certify the verdict whatever it costs (by default a count predicted to take more "
-                        "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 60 s is not run, and the verdict says so)")
-    r = sub.add_parser("reproduce", help="execute the notebooks, regenerate figures/ and print the table "
-                                         "quantity | paper | this run")
-    r.add_argument("--only", action="append", default=None, metavar="STEM",
-                   help="run only this notebook, a stem of pinsym.reproduce.CANONICAL (e.g. 02-single-node-pinning)")
-    r.add_argument("--jobs", type=int, default=1, help="notebooks run in parallel (default 1)")
-    return p
 
 
 def main(argv=None):
@@ -78,6 +98,8 @@ def main(argv=None):
         args = _build_parser().parse_args(argv)
         if args.command == "analyze":
             return _analyze(args)
+        if args.command == "chart":
+            return _chart(args)
         return _reproduce(args)
     except _ArgumentError as exc:
         print(f"pinsym: error: {exc}", file=sys.stderr)
@@ -264,6 +286,85 @@ def _analyze(args):
 
 
 # ------------------------------------------------------------------------------ reproduce
+def _window(text, option):
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise PinsymError(f"{option}: expected NAME:LO:HI (e.g. c:0.1:10), got {text!r}")
+    try:
+        return parts[0].strip(), float(parts[1]), float(parts[2])
+    except ValueError:
+        raise PinsymError(f"{option}: LO and HI must be numbers, got {text!r}") from None
+
+
+def _chart(args):
+    from .charts import stability_chart
+    from .model import PinnedNetwork
+
+    G, notes = _load_graph(args.graph, args.directed, args.weight, args.delimiter, args.duplicates)
+    for note in notes:
+        print(f"pinsym: note: {note}", file=sys.stderr)
+    pinned = _parse_pinned(args.pinned, G)
+    x, y = _window(args.x, "--x"), _window(args.y, "--y")
+    try:
+        nx_, ny_ = (int(q) for q in args.resolution.lower().split("x"))
+    except ValueError:
+        raise PinsymError(f"--resolution: expected NXxNY (e.g. 160x120), got {args.resolution!r}") from None
+    if args.out is not None and Path(args.out).suffix.lower() not in (".png", ".pdf"):
+        raise PinsymError(f"--out: expected a .png or .pdf file, got {args.out!r}")
+    net = PinnedNetwork.from_graph(G, pinned=pinned, c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
+                                   weight=args.weight or None)
+    t0 = time.perf_counter()
+    chart = stability_chart(net, x=x, y=y, resolution=(nx_, ny_), lines=args.lines,
+                            max_seconds=args.max_seconds, progress=sys.stderr.isatty())
+    elapsed = time.perf_counter() - t0
+    if args.out is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from . import plotting
+
+        plotting.use_style()
+        ax = plotting.stability_chart(chart)
+        ax.set_title(f"{args.graph}, pinned {','.join(map(str, pinned))}", fontsize=9)
+        ax.figure.savefig(args.out, metadata=plotting.PNG_METADATA if args.out.lower().endswith(".png")
+                          else plotting.PDF_METADATA)
+    cells = [int(q) for q in __import__("numpy").bincount(chart.region.ravel(), minlength=len(chart.counts))]
+    stable_fraction = float(chart.stable.mean())
+    from . import __version__
+
+    if args.json:
+        out = {"pinsym_version": __version__, "graph": args.graph, "n": net.n, "pinned": list(pinned),
+               "c": net.c, "tau_r": net.tau_r, "tau_p": net.tau_p,
+               "x": list(chart.x), "y": list(chart.y), "resolution": [nx_, ny_],
+               "stable_fraction": stable_fraction,
+               "regions": [{"count": c, "certified": bool(f), "point": list(p), "cells": k}
+                           for c, f, p, k in zip(chart.counts, chart.confirmed, chart.points, cells)],
+               "curves": [{"branch": b.branch, "multiplicity": b.multiplicity, "ends": list(b.ends),
+                           "x": b.x.tolist(), "y": b.y.tolist(), "omega": b.omega.tolist(),
+                           "residual": b.residual} for b in chart.curves],
+               "figure": args.out, "seconds": round(elapsed, 3), "notes": notes}
+        print(json.dumps(out))
+        return 0
+    print(f"network: {args.graph} (n = {net.n}), pinned {pinned}, c = {net.c:g}, tau_r = {net.tau_r:g}, "
+          f"tau_p = {net.tau_p:g}")
+    print(f"window: {x[0]} in [{x[1]:g}, {x[2]:g}], {y[0]} in [{y[1]:g}, {y[2]:g}], grid {nx_}x{ny_}")
+    print(f"crossing curves: {len(chart.curves)} ({chart.curves.traced} traced from {chart.curves.seeds} seeds)")
+    print(f"regions: {len(chart.counts)}, {sum(chart.confirmed)} certified by a root count; "
+          f"stable part of the window: {100 * stable_fraction:.1f} %")
+    order = sorted(range(len(chart.counts)), key=lambda r: -cells[r])
+    print("  roots in Re > 0 | cells | certified | interior point")
+    for r in order[:12]:
+        px, py = chart.points[r]
+        print(f"  {chart.counts[r]:>15} | {cells[r]:>5} | {'yes' if chart.confirmed[r] else 'no':>9} | "
+              f"{x[0]} = {px:.4g}, {y[0]} = {py:.4g}")
+    if len(order) > 12:
+        print(f"  ... and {len(order) - 12} smaller regions")
+    if args.out is not None:
+        print(f"figure: {args.out}")
+    print(f"time: {elapsed:.2f} s")
+    return 0
+
+
 def _reproduce(args):
     from .reproduce import run_notebooks
 

@@ -268,3 +268,47 @@ def test_repr_and_lookup():
     assert "3 regions" in repr(ch) and "CrossingCurve(" in repr(ch.curves.curves[0])
     assert ch.count_at(1.0, 1.0) == 0 and ch.count_at(1.0, 2.0) == 2
     assert ch.stable.shape == (20, 30) and ch.stable[0, 0]
+
+
+# ------------------------------------------------------------------------------ command line
+def _cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "pinsym.cli", "chart", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_cli_chart_text_json_and_figure(tmp_path):
+    out = tmp_path / "chart.png"
+    res = _cli("--graph", "path:5", "--pinned", "0,3", "--tau-r", "0.2", "--x", "c:0.5:5", "--y", "tau_p:0:2",
+               "--resolution", "60x40", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "crossing curves:" in res.stdout and "certified by a root count" in res.stdout
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    res = _cli("--graph", "path:5", "--pinned", "0,3", "--tau-r", "0.2", "--x", "c:0.5:5", "--y", "tau_p:0:2",
+               "--resolution", "60x40", "--json")
+    import json
+
+    data = json.loads(res.stdout)
+    api = stability_chart(ps.PinnedNetwork.from_graph(nx.path_graph(5), pinned=[0, 3], c=1.0, tau_r=0.2),
+                          x=("c", 0.5, 5.0), y=("tau_p", 0.0, 2.0), resolution=(60, 40))
+    assert [r["count"] for r in data["regions"]] == list(api.counts)
+    assert [r["certified"] for r in data["regions"]] == list(api.confirmed)
+    assert len(data["curves"]) == len(api.curves)
+
+
+@pytest.mark.parametrize("args, match", [
+    (("--x", "c:0:5", "--y", "tau_p:0:2"), "lo"),
+    (("--x", "c:a:5", "--y", "tau_p:0:2"), "numbers"),
+    (("--x", "c:1", "--y", "tau_p:0:2"), "NAME:LO:HI"),
+    (("--x", "c:1:2", "--y", "tau_p:0:2", "--resolution", "big"), "NXxNY"),
+    (("--x", "c:1:2", "--y", "tau_p:0:2", "--out", "chart.svg"), ".png or .pdf"),
+    (("--x", "k:1:2", "--y", "tau_p:0:2"), "x\\[0\\]"),
+])
+def test_cli_chart_errors_are_one_line(args, match):
+    import re
+
+    res = _cli("--graph", "path:4", "--pinned", "0", *args)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert re.search(match, res.stderr), res.stderr
