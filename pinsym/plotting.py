@@ -346,7 +346,7 @@ def _chart(chart, bounds, ax, *, xscale=None, yscale=None, legend=True, ticks=4)
     ax.set_xlabel(PARAMETER_LABELS.get(xn, xn))
     ax.set_ylabel(PARAMETER_LABELS.get(yn, yn))
     ax.grid(False)
-    if legend:
+    if legend and ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper right", fontsize=8)
     return ax
 
