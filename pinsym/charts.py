@@ -631,7 +631,9 @@ def _setup(net, x, y):
 
 # ====================================================================================== seeding
 def _seeds(net, plane, tracer, lines, n_omega):
-    """``[(line index, omega, theta, v, w)]``: the crossings on every seed line."""
+    """The crossings on every seed line, as brackets to refine on demand:
+    ``[(line index, omega_a, omega_b, theta_a, theta_b, refine)]`` where ``refine()`` gives
+    ``(omega, theta)`` to rounding (Brent's method on the eigenvalue's modulus)."""
     xname, yname = plane.xname, plane.yname
     kmax = plane.kmax
     out = []
@@ -649,24 +651,49 @@ def _seeds(net, plane, tracer, lines, n_omega):
             grid.append(np.linspace(w_min, w_max, int(np.ceil(w_max * fixed / (2 * np.pi) * 24)) + 2))
         ws = np.unique(np.concatenate(grid))
         if xname == "c" and yname == "tau_p" and shared is not None:
-            red, mods = shared
+            red, vals = shared
         else:
             red = _Reduced(kit_of(net.replace(**p)), yname, net.pinned)
-            mods = np.array([red.moduli(om) for om in ws])
+            vals = []
+            for om in ws:
+                g = red.eigenvalues(om)
+                vals.append(g[np.argsort(-np.abs(g), kind="stable")])
+            vals = np.array(vals)
             if xname == "c" and yname == "tau_p":
-                shared = (red, mods)
+                shared = (red, vals)
         s = c if yname == "tau_p" else 1.0
         sigma = red.sigma
+        mods = np.abs(vals)
         for j in range(mods.shape[1]):
             f = s * mods[:, j] - 1
             for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
-                om = so.brentq(lambda q: s * red.moduli(q)[j] - 1, ws[i], ws[i + 1],
-                               xtol=1e-15, rtol=1e-14)
-                g = red.eigenvalues(om)
-                gk = g[np.argmin(np.abs(s * np.abs(g) - 1))]
-                th = float(np.mod(-np.angle(-1 / (sigma * s * gk)), 2 * np.pi))
-                out.append((li, float(om), th))
+                ta, tb = (float(np.mod(-np.angle(-1 / (sigma * s * vals[q, j])), 2 * np.pi))
+                          for q in (i, i + 1))
+                out.append((li, float(ws[i]), float(ws[i + 1]), ta, tb,
+                            _refiner(red, s, sigma, j, ws[i], ws[i + 1])))
     return out
+
+
+def _refiner(red, s, sigma, j, wa, wb):
+    def refine():
+        om = so.brentq(lambda q: s * red.moduli(q)[j] - 1, wa, wb, xtol=1e-15, rtol=1e-14)
+        g = red.eigenvalues(om)
+        gk = g[np.argmin(np.abs(s * np.abs(g) - 1))]
+        return float(om), float(np.mod(-np.angle(-1 / (sigma * s * gk)), 2 * np.pi))
+    return refine
+
+
+def _covered(seed, done, brackets):
+    """Whether the traced curves already cross the seed's line within its bracket at the
+    bracket's phase, at least as often as the sweep found crossings in that bracket."""
+    li, wa, wb, ta, tb, _ = seed
+    spread = abs((ta - tb + np.pi) % (2 * np.pi) - np.pi) + 0.05
+    hits = 0
+    for l2, q in done:
+        if l2 == li and wa <= q[0] <= wb:
+            d = min(abs((q[2] - t + np.pi) % (2 * np.pi) - np.pi) for t in (ta, tb))
+            hits += d <= spread
+    return hits >= brackets[(li, wa, wb)]
 
 
 def _same(a, b):
@@ -864,13 +891,22 @@ def _crossing_curves(net, xw, yw, ix, iy, swap, lines, n_omega, step, progress):
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=len(raw), desc="crossing_curves: seeds", unit=" seed", leave=False)
-    for li, om, th in raw:
+    brackets = {}
+    for seed in raw:
+        brackets[seed[:3]] = brackets.get(seed[:3], 0) + 1
+    for seed in raw:
         if bar is not None:
             bar.update(1)
+        li = seed[0]
+        if not (tracer.visible((seed[1], xs[li], seed[3])) or tracer.visible((seed[2], xs[li], seed[4]))):
+            continue                    # out of sight here: traced from where it is in sight
+        if _covered(seed, done, brackets):
+            continue
+        om, th = seed[5]()
         if any(_same(q, (om, xs[li], th)) for l2, q in done if l2 == li):
             continue
         if not tracer.visible((om, xs[li], th)):
-            continue                    # out of sight here: traced from where it is in sight
+            continue
         v0, w0 = tracer._guess, _unit_vec(rng, net.n)
         start = tracer.seed_point(om, xs[li], th, v0, w0)
         if start is None:
