@@ -654,11 +654,12 @@ def _seeds(net, plane, tracer, lines, n_omega):
             red, vals = shared
         else:
             red = _Reduced(kit_of(net.replace(**p)), yname, net.pinned)
-            vals = []
-            for om in ws:
-                g = red.eigenvalues(om)
-                vals.append(g[np.argsort(-np.abs(g), kind="stable")])
-            vals = np.array(vals)
+            # tau_r: every eigenvalue of N^{-1} A has modulus <= max_i k_i / |N_ii| (Gershgorin);
+            # where that is below 1 no crossing can occur and no eigenvalue is computed
+            skip = _below_one(red, ws) if yname == "tau_r" else np.zeros(ws.size, dtype=bool)
+            vals = np.zeros((ws.size, len(net.pinned) if yname == "tau_p" else net.n), dtype=complex)
+            for q in np.flatnonzero(~skip):
+                vals[q] = _sorted_eigenvalues(red, ws[q])
             if xname == "c" and yname == "tau_p":
                 shared = (red, vals)
         s = c if yname == "tau_p" else 1.0
@@ -667,11 +668,29 @@ def _seeds(net, plane, tracer, lines, n_omega):
         for j in range(mods.shape[1]):
             f = s * mods[:, j] - 1
             for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
+                for q in (i, i + 1):
+                    if not vals[q].any():           # skipped: needed at a bracket's end
+                        vals[q] = _sorted_eigenvalues(red, ws[q])
                 ta, tb = (float(np.mod(-np.angle(-1 / (sigma * s * vals[q, j])), 2 * np.pi))
                           for q in (i, i + 1))
                 out.append((li, float(ws[i]), float(ws[i + 1]), ta, tb,
                             _refiner(red, s, sigma, j, ws[i], ws[i + 1])))
     return out
+
+
+def _sorted_eigenvalues(red, om):
+    g = red.eigenvalues(om)
+    return g[np.argsort(-np.abs(g), kind="stable")]
+
+
+def _below_one(red, ws):
+    """Frequencies at which every eigenvalue of the ``tau_r`` reduced matrix ``N^{-1} A``
+    (``N`` diagonal) has modulus below one, by Gershgorin's theorem on its rows."""
+    kit = red.kit
+    rows = np.asarray(abs(kit.A).sum(axis=1)).ravel() if hasattr(kit.A, "toarray") else np.abs(kit.A).sum(axis=1)
+    lam = 1j * ws[:, None]
+    diag = np.abs(lam + kit.k[None, :] + kit.c * kit.d[None, :] * np.exp(-lam * kit.tau_p))
+    return (rows[None, :] < diag * (1 - 1e-12)).all(axis=1)
 
 
 def _refiner(red, s, sigma, j, wa, wb):
@@ -1076,21 +1095,34 @@ def _axis(w, n, scale, edges=False):
 def _cuts(curves, xs, ys):
     """The grid edges the curves cross, with the count's jump across each:
     ``hj[i, j]`` from cell ``(i, j)`` to ``(i, j + 1)``, ``vj[i, j]`` from ``(i, j)`` to
-    ``(i + 1, j)``; ``hc``, ``vc`` whether the edge is crossed at all."""
+    ``(i + 1, j)``; ``hc``, ``vc`` whether the edge is crossed at all.
+
+    A curve's side of more roots is the sign ``s`` of ``grad Re lam . N`` along it (``N`` the
+    normal of its polyline), taken once per curve; a crossing of an edge then jumps by
+    ``2 m s sign(N . e)``, ``e`` the edge's direction.  With the sign read off the polyline's
+    own geometry the jumps around every grid cycle cancel exactly, as they do for the true
+    curve, however coarse the polyline is against the grid."""
     ny, nx = ys.size, xs.size
     hj = np.zeros((ny, nx - 1), dtype=int)
     vj = np.zeros((ny - 1, nx), dtype=int)
     hc = np.zeros((ny, nx - 1), dtype=bool)
     vc = np.zeros((ny - 1, nx), dtype=bool)
     for b in curves:
-        jump = 2 * b.multiplicity
-        # horizontal edges: the curve crosses the row line y = ys[i] between columns j, j + 1
-        _mark(b.x, b.y, b.dx, xs, ys, hj, hc, jump, rows=True)
-        _mark(b.y, b.x, b.dy, ys, xs, vj, vc, jump, rows=False)
+        if b.x.size < 2:
+            continue
+        dX, dY = np.diff(b.x), np.diff(b.y)
+        gx, gy = 0.5 * (b.dx[1:] + b.dx[:-1]), 0.5 * (b.dy[1:] + b.dy[:-1])
+        side = 1 if np.sum(gx * -dY + gy * dX) >= 0 else -1
+        jump = 2 * b.multiplicity * side
+        # edges between columns: crossed where the polyline meets a row line y = ys[i];
+        # moving +x crosses it with N . e_x = -dY
+        _mark(b.x, b.y, xs, ys, hj, hc, jump, rows=True)
+        # edges between rows: where it meets a column line x = xs[j]; N . e_y = dX
+        _mark(b.y, b.x, ys, xs, vj, vc, jump, rows=False)
     return hj, vj, hc, vc
 
 
-def _mark(a, t, da, a_grid, t_grid, J, C, jump, rows):
+def _mark(a, t, a_grid, t_grid, J, C, jump, rows):
     """Mark the edges between cells ``(.., j)``, ``(.., j + 1)`` along axis ``a`` that the
     polyline ``(a, t)`` crosses on the lines ``t = t_grid[i]``."""
     for s in range(a.size - 1):
@@ -1101,13 +1133,12 @@ def _mark(a, t, da, a_grid, t_grid, J, C, jump, rows):
         # the lines lo < T <= hi: a vertex on a line is counted in one of its two segments
         i0 = np.searchsorted(t_grid, lo, side="right")
         i1 = np.searchsorted(t_grid, hi, side="right")
+        sgn = (-1 if t1 > t0 else 1) if rows else (1 if t1 > t0 else -1)
         for i in range(i0, i1):
             f = (t_grid[i] - t0) / (t1 - t0)
             av = a[s] + f * (a[s + 1] - a[s])
-            dv = da[s] + f * (da[s + 1] - da[s])
             j = np.searchsorted(a_grid, av) - 1
             if 0 <= j < a_grid.size - 1:
-                sgn = 1 if dv > 0 else -1
                 if rows:
                     J[i, j] += sgn * jump
                     C[i, j] = True
