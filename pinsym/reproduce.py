@@ -1,6 +1,6 @@
 """``pinsym reproduce``: execute the canonical notebooks headless and regenerate ``figures/``.
 
-The canonical notebooks are the five of :data:`CANONICAL`, ``notebooks/NN-topic.ipynb``; this
+The canonical notebooks are those of :data:`CANONICAL`, ``notebooks/NN-topic.ipynb``; this
 tuple is the one list of them: ``pinsym reproduce`` runs these and no other notebook, and the
 pytest hook of ``notebooks/conftest.py`` lets nbval collect these and no other (a copy such as
 ``notebooks/02-single-node-pinning-c6.ipynb`` is neither run nor tested).  They are executed
@@ -43,7 +43,9 @@ byte-stable).  ``pinsym reproduce`` ends with the table ``quantity | paper | thi
 built from the records in ``figures/`` and the paper's printed values,
 :data:`pinsym.paper.REPRODUCED`; quantities marked ``(instance)`` there are numbers of the
 paper's own random network, which the paper does not give: the table marks them
-(:data:`INSTANCE_NOTE`), since a different draw is not expected to match them.
+(:data:`INSTANCE_NOTE`), since a different draw is not expected to match them.  The record of
+the claims audit (:data:`AUDIT_STEM`, one row per claim: verdict, evidence, key numbers) is not
+part of that table; ``pinsym reproduce`` prints it after it as its own table (:func:`audit_table`).
 
 =======================================  ====================================================
 :data:`CANONICAL`,                       the canonical notebooks' stems and the canonical
@@ -57,6 +59,8 @@ paper's own random network, which the paper does not give: the table marks them
 :func:`record`, :func:`read_record`      write / read ``<directory>/<stem>.json``
 :func:`summary_rows`                     rows ``(stem, quantity, paper, this run)``
 :func:`format_table`                     those rows as the text table
+:func:`audit_table`                      the table of notebook 07's record, the audit of the
+                                         paper's claims (:mod:`pinsym.paper.audit`)
 =======================================  ====================================================
 
 The paths (:data:`ROOT`, :data:`NOTEBOOKS`, :data:`FIGURES`) and the environment of the
@@ -93,10 +97,10 @@ from ._env import (DETERMINISTIC_ENV, FIGURES, FIGURES_ENV, NOTEBOOK_ENV, NOTEBO
                    deterministic_environment, local_figures)
 from .errors import ParameterError, PinsymError
 
-__all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "RECORD_DIGITS", "DETERMINISTIC_ENV", "CANONICAL",
+__all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "RECORD_DIGITS", "DETERMINISTIC_ENV", "CANONICAL", "AUDIT_STEM",
            "CANONICAL_PARAMETERS", "INSTANCE_TAG", "INSTANCE_NOTE", "NotACheckoutError", "run_notebooks",
            "execute", "notebook_stems", "parameters", "is_canonical", "current_notebook", "output_dir",
-           "display_path", "record", "read_record", "summary_rows", "format_table", "is_instance",
+           "display_path", "record", "read_record", "summary_rows", "format_table", "audit_table", "is_instance",
            "deterministic_environment"]
 
 #: Significant digits of the numbers :func:`record` writes: far above the notebooks' checks,
@@ -108,7 +112,11 @@ MISSING = "\u2014"
 #: The canonical notebooks, ``notebooks/<stem>.ipynb``: the one list that ``pinsym reproduce``
 #: runs and nbval collects (``notebooks/conftest.py``); only these write into ``figures/``.
 CANONICAL = ("01-gershgorin-delay-bound", "02-single-node-pinning", "03-lambert-w-homogeneous",
-             "04-small-pinning-strength", "05-large-pinning-strength")
+             "04-small-pinning-strength", "05-large-pinning-strength", "07-claims-audit")
+
+#: The notebook whose record is the audit of the paper's claims: printed as its own table
+#: (:func:`audit_table`), not in the quantity table of :func:`summary_rows`.
+AUDIT_STEM = "07-claims-audit"
 
 #: The canonical values of each notebook's parameters cell (name -> value, as in the cell;
 #: tuples and lists compare equal).  A run with other values writes outside ``figures/``.
@@ -140,6 +148,7 @@ CANONICAL_PARAMETERS = {
         "C_TEXT": [1.0, 3.0, 10.0, 30.0, 100.0, 1000.0], "LE_MAX_C": 100.0, "TAU_P_CAPTION": 0.1,
         "C_CAPTION": [5.0, 10.0, 15.0, 16.0, 20.0], "C_FIT": 10.0,
     },
+    "07-claims-audit": {"ENSEMBLE_SIZE": 12, "SEED": 0},
 }
 
 #: The mark of :data:`pinsym.paper.REPRODUCED` for a number of the paper's own random network.
@@ -469,8 +478,8 @@ def summary_rows(stems=None, directory=None, paper=None):
     Parameters
     ----------
     stems : iterable of str, optional
-        Notebook stems of :data:`CANONICAL` (default: all of them).  A stem without a record
-        is skipped.
+        Notebook stems of :data:`CANONICAL` (default: all of them but :data:`AUDIT_STEM`, whose
+        record is :func:`audit_table`'s).  A stem without a record is skipped.
     directory : path-like, optional
         Where the records are (default :data:`FIGURES`).
     paper : dict, optional
@@ -490,7 +499,7 @@ def summary_rows(stems=None, directory=None, paper=None):
     """
     if paper is None:
         from .paper import REPRODUCED as paper
-    stems = list(CANONICAL) if stems is None else list(stems)
+    stems = [s for s in CANONICAL if s != AUDIT_STEM] if stems is None else list(stems)
     unknown = [s for s in stems if s not in CANONICAL]
     if unknown:
         raise ParameterError(f"stems: {unknown[0]!r} is not a canonical notebook; canonical: {list(CANONICAL)}")
@@ -536,13 +545,42 @@ def format_table(rows):
     return "\n".join(lines)
 
 
+def audit_table(directory=None):
+    """The claims audit of notebook ``07-claims-audit`` as a text table, from its record.
+
+    Parameters
+    ----------
+    directory : path-like, optional
+        Where the record is (default :data:`FIGURES`).
+
+    Returns
+    -------
+    str or None
+        The heading and :func:`pinsym.paper.audit.format_audit` of the claims in
+        ``<directory>/07-claims-audit.json``; ``None`` if there is no such record.
+
+    Raises
+    ------
+    ParameterError
+        If the record is not an audit record (:func:`pinsym.paper.audit.claims_from_record`).
+    """
+    values = read_record(AUDIT_STEM, directory)
+    if values is None:
+        return None
+    from .paper.audit import claims_from_record, format_audit
+
+    path = Path(FIGURES if directory is None else directory) / f"{AUDIT_STEM}.json"
+    return (f"claims of the paper, audited (notebook {AUDIT_STEM}, {display_path(path)}):\n"
+            + format_audit(claims_from_record(values)))
+
+
 def run_notebooks(only=None, jobs=1, out=print):
     """Execute the canonical notebooks (all, or the stems in ``only``) and print the closing table.
 
     Parameters
     ----------
     only : iterable of str, optional
-        Stems of :data:`CANONICAL` to run (default: all five).
+        Stems of :data:`CANONICAL` to run (default: all of them).
     jobs : int
         Notebooks executed at the same time.
     out : callable
@@ -595,10 +633,14 @@ def run_notebooks(only=None, jobs=1, out=print):
             failures.append(stem)
     out(f"done in {time.perf_counter() - t0:.1f} s; figures in {FIGURES}")
     ran = [stem for stem, _dt, exc in results if exc is None]
-    rows = summary_rows(list(CANONICAL) if only else ran)
+    rows = summary_rows([s for s in (CANONICAL if only else ran) if s != AUDIT_STEM])
     if rows:
         out("")
         out(format_table(rows))
+    audit = audit_table() if (only or AUDIT_STEM in ran) else None
+    if audit:
+        out("")
+        out(audit)
     if failures:
         out(f"failed: {', '.join(failures)}")
         return 1

@@ -1,7 +1,8 @@
 """Every public function says what it takes, gives and raises.
 
 As python-control's ``docstrings_test.py`` does: the numpydoc ``Parameters`` section of each
-public function of ``pinsym.__all__`` (and of the model's constructors) is read and compared
+public function of ``pinsym.__all__`` and of ``pinsym.paper.audit`` (and of the model's
+constructors) is read and compared
 with its signature; every parameter is documented, nothing documented is
 missing from the signature, and ``Returns`` (or ``Yields``) and ``Raises`` sections are present
 where the callable returns a value or validates input.  Type hints are checked to be present on
@@ -42,14 +43,22 @@ def documented_parameters(doc):
 #: methods held to the same standard as the functions (the constructors of the model)
 METHODS = {"PinnedNetwork": ("__init__", "from_graph", "replace")}
 
+#: companion modules whose public functions are held to the same standard (named ``module.function``)
+MODULES = {"paper.audit": ps.paper.audit}
+
 
 def _public_callables():
-    """The functions of ``pinsym.__all__`` and the methods of :data:`METHODS`.  Result classes
-    (dataclasses) document their fields under ``Attributes`` instead."""
+    """The functions of ``pinsym.__all__`` and of the :data:`MODULES`, and the methods of
+    :data:`METHODS`.  Result classes (dataclasses) document their fields under ``Attributes`` instead."""
     for name in ps.__all__:
         obj = getattr(ps, name)
         if inspect.isfunction(obj):
             yield name, obj
+    for prefix, module in MODULES.items():
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if inspect.isfunction(obj):
+                yield f"{prefix}.{name}", obj
     for cls, names in METHODS.items():
         for attr in names:
             member = vars(getattr(ps, cls))[attr]
@@ -110,7 +119,7 @@ def _sig_has_inputs(fn):
     return bool(_signature_names(fn))
 
 
-@pytest.mark.parametrize("name", sorted(n for n in CALLABLES if "." not in n))
+@pytest.mark.parametrize("name", sorted(n for n in CALLABLES if n.split(".")[0] not in METHODS))
 def test_public_functions_have_type_hints(name):
     fn = CALLABLES[name]
     sig = inspect.signature(fn)

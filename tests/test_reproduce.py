@@ -123,6 +123,72 @@ def test_committed_records_cover_the_papers_quantities():
         assert set(ref) <= set(got), (stem, sorted(set(ref) - set(got)))
 
 
+# ------------------------------------------------------------------ the claims audit (notebook 07)
+def _audit_claims():
+    from pinsym.paper import audit
+
+    return [audit.Claim(id="one", where="eq. (F)", statement="s", verdict=audit.HOLDS, condition=None,
+                        evidence="0 roots with Re > 0", values={"x": 1.5}),
+            audit.Claim(id="two", where="Prop. 5", statement="t", verdict=audit.CONDITIONAL, condition="tau_r > 0",
+                        evidence="2 roots", values={"n": 3})]
+
+
+def test_audit_record_is_its_own_table(tmp_path):
+    from pinsym.paper import audit
+
+    reproduce.record(reproduce.AUDIT_STEM, audit.audit_record(_audit_claims()), directory=tmp_path)
+    reproduce.record(STEM, {"mu*_1": -0.35}, directory=tmp_path)
+    # the quantity table leaves the audit's record out (its fields are no quantities of the paper) ...
+    assert {row[0] for row in reproduce.summary_rows(directory=tmp_path)} == {STEM}
+    # ... and audit_table formats it, one row per claim, from the JSON alone
+    lines = reproduce.audit_table(tmp_path).splitlines()
+    assert lines[0].startswith(f"claims of the paper, audited (notebook {reproduce.AUDIT_STEM}")
+    assert [c.strip() for c in lines[3].split("|")] == ["1", "one", "eq. (F)", audit.HOLDS]
+    assert [c.strip() for c in lines[5].split("|")] == ["2", "two", "Prop. 5", audit.CONDITIONAL]
+    assert lines[6].strip() == "| condition: tau_r > 0"
+    assert lines[-1] == "2 claims: 1 holds, 1 holds only under a condition, 0 fails"
+    assert reproduce.audit_table(tmp_path / "elsewhere") is None
+
+
+def test_reproduce_prints_the_audit_after_the_quantity_table(tmp_path, monkeypatch):
+    from pinsym.paper import audit
+
+    nbdir, figs = tmp_path / "notebooks", tmp_path / "figures"
+    nbdir.mkdir()
+    for stem in reproduce.CANONICAL:
+        (nbdir / f"{stem}.ipynb").write_text("{}")
+    reproduce.record(STEM, {"mu*_1": -0.35}, directory=figs)
+    reproduce.record(reproduce.AUDIT_STEM, audit.audit_record(_audit_claims()), directory=figs)
+    monkeypatch.setattr(reproduce, "NOTEBOOKS", nbdir)
+    monkeypatch.setattr(reproduce, "FIGURES", figs)
+    ran = []
+    monkeypatch.setattr(reproduce, "execute", lambda path, **kw: ran.append(path.stem) or 0.0)   # no kernels here
+    lines = []
+    assert reproduce.run_notebooks(only=[reproduce.AUDIT_STEM], out=lines.append) == 0
+    text = "\n".join(lines)
+    assert ran == [reproduce.AUDIT_STEM]
+    q, a = text.index("quantity "), text.index("claims of the paper, audited")
+    assert q < a and "mu*_1" in text[q:a] and "one: verdict" not in text
+    assert " 1 | one" in text[a:] and " 2 | two" in text[a:]
+    # a run that did not execute notebook 07 prints no audit table; a missing record is no error
+    lines.clear()
+    (figs / f"{reproduce.AUDIT_STEM}.json").unlink()
+    assert reproduce.run_notebooks(only=[STEM], out=lines.append) == 0
+    assert "claims of the paper" not in "\n".join(lines) and "mu*_1" in "\n".join(lines)
+
+
+def test_committed_audit_record_reads_back():
+    # figures/07-claims-audit.json: one row per check, each with a verdict of the rule and the fields it needs
+    from pinsym.paper import audit
+
+    values = reproduce.read_record(reproduce.AUDIT_STEM)
+    assert values is not None, "figures/07-claims-audit.json missing: run `pinsym reproduce --only 07-claims-audit`"
+    claims = audit.claims_from_record(values)
+    assert len(claims) == len(audit.CHECKS) and len({c.id for c in claims}) == len(claims)
+    assert all(c.verdict in audit.VERDICTS and c.evidence and c.where and c.statement for c in claims)
+    assert reproduce.audit_table().count(" | ") >= 3 * len(claims)
+
+
 # ------------------------------------------------------------------ the canonical notebooks
 def _notebook(stem):
     return nbformat.read(reproduce.NOTEBOOKS / f"{stem}.ipynb", as_version=4)

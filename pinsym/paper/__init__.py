@@ -21,6 +21,8 @@ they are kept to compare orders of magnitude, never as exact references.
 :func:`gershgorin_margin_table`,     the tables of notebooks 01 and 03: ``H(c, l)`` against
 :func:`degree_l_network`,            exact margins, Lambert-W roots against the engine
 :func:`lambert_engine_comparison`    (:mod:`pinsym.paper.tables`)
+:mod:`pinsym.paper.audit`            the audit of the paper's claims, one computed verdict per
+                                     checkable statement (notebook 07)
 ===================================  =======================================================
 
 This layer sits on top of the library: it imports pinsym's engine, the library never imports
@@ -38,7 +40,7 @@ __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "
            "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED", "network", "edge_probability",
            "SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
            "loglog_slope", "degree_l_network", "MarginRow", "gershgorin_margin_table", "LambertComparison",
-           "lambert_engine_comparison"]
+           "lambert_engine_comparison", "audit"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
 #: The paper does not give its instance; pinsym's is :func:`network`, the first connected draw
@@ -114,3 +116,4 @@ from .panels import (SMALL_C_PARAMETERS, LargeCPanel, SmallCPanel, large_c_panel
                      loglog_slope, small_c_panel)
 from .tables import (LambertComparison, MarginRow, degree_l_network, gershgorin_margin_table,  # noqa: E402
                      lambert_engine_comparison)
+from . import audit  # noqa: E402  (the audit of the claims, on top of the above)
