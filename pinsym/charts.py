@@ -707,12 +707,13 @@ def _covered(seed, done, brackets):
     bracket's phase, at least as often as the sweep found crossings in that bracket."""
     li, wa, wb, ta, tb, _ = seed
     spread = abs((ta - tb + np.pi) % (2 * np.pi) - np.pi) + 0.05
-    hits = 0
+    hits = []                           # distinct points (a curve's start is also its edge point)
     for l2, q in done:
         if l2 == li and wa <= q[0] <= wb:
             d = min(abs((q[2] - t + np.pi) % (2 * np.pi) - np.pi) for t in (ta, tb))
-            hits += d <= spread
-    return hits >= brackets[(li, wa, wb)]
+            if d <= spread and not any(_same(q, h) for h in hits):
+                hits.append(q)
+    return len(hits) >= brackets[(li, wa, wb)]
 
 
 def _same(a, b):

@@ -312,3 +312,17 @@ def test_cli_chart_errors_are_one_line(args, match):
     res = _cli("--graph", "path:4", "--pinned", "0", *args)
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert re.search(match, res.stderr), res.stderr
+
+
+def test_two_close_curves_that_cross_one_seed_line_are_both_traced():
+    # a 6 x 6 grid pinned at two opposite corners: two modes cross the edge tau_r = 0 at
+    # frequencies 1 % apart (one frequency cell of the sweep) and leave through the top
+    # before the next seed line; a curve's start on the edge is also its edge point, which
+    # must not count as a second crossing there
+    G = nx.convert_node_labels_to_integers(nx.grid_2d_graph(6, 6))
+    g = ps.PinnedNetwork.from_graph(G, pinned=[0, 35], c=2.0, tau_r=0.1)
+    cc = crossing_curves(g, x=("tau_r", 0.0, 3.0), y=("tau_p", 0.0, 3.0))
+    low = [b for b in cc if b.x.max() < 0.2]
+    assert len(low) == 2
+    ch = stability_chart(g, x=("tau_r", 0.0, 3.0), y=("tau_p", 0.0, 3.0), resolution=(60, 45), curves=cc)
+    assert ch.count_at(0.05, 2.95) == ps.count_roots_right_of(g.replace(tau_r=0.05, tau_p=2.95)) == 4
