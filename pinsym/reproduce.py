@@ -112,7 +112,8 @@ MISSING = "\u2014"
 #: The canonical notebooks, ``notebooks/<stem>.ipynb``: the one list that ``pinsym reproduce``
 #: runs and nbval collects (``notebooks/conftest.py``); only these write into ``figures/``.
 CANONICAL = ("01-gershgorin-delay-bound", "02-single-node-pinning", "03-lambert-w-homogeneous",
-             "04-small-pinning-strength", "05-large-pinning-strength", "07-claims-audit")
+             "04-small-pinning-strength", "05-large-pinning-strength", "06-exact-stability-charts",
+             "07-claims-audit")
 
 #: The notebook whose record is the audit of the paper's claims: printed as its own table
 #: (:func:`audit_table`), not in the quantity table of :func:`summary_rows`.
@@ -147,6 +148,22 @@ CANONICAL_PARAMETERS = {
         "N": 100, "P_EDGE": 0.03, "F": 0.3, "TAU_R": 0.1, "GRAPH_SEED": 0, "PIN_SEED": 0, "TAU_PC": 1.0,
         "C_TEXT": [1.0, 3.0, 10.0, 30.0, 100.0, 1000.0], "LE_MAX_C": 100.0, "TAU_P_CAPTION": 0.1,
         "C_CAPTION": [5.0, 10.0, 15.0, 16.0, 20.0], "C_FIT": 10.0,
+    },
+    "06-exact-stability-charts": {
+        "N": 100, "P_EDGE": 0.03, "F": 0.3, "GRAPH_SEED": 0, "PIN_SEED": 0, "TAU_R": 0.1, "SINGLE_PIN": 0,
+        "GAP_C": [1.0, 1.5, 2.0, 3.0, 4.48, 6.0, 8.0, 10.0], "C_FIXED": 2.0, "TAU_P_FIXED": 0.9, "SWITCH_C": 2.0,
+        "DIRECTED": {"n": 20, "chords": 20, "pins": 3, "seed": 0, "c": 3.6, "tau_r": 0.5, "tau_p": 0.5},
+        "SWITCH_C_DIRECTED": 3.4,
+        "CHARTS": {
+            "a": {"x": ("c", 0.1, 10.0), "y": ("tau_p", 0.0, 0.5), "min_cells": 100},
+            "b": {"x": ("c", 1.0, 10.0), "y": ("tau_p", 0.0, 3.0)},
+            "d": {"x": ("tau_r", 0.0, 2.0), "y": ("tau_p", 0.0, 1.0), "lines": 5, "n_omega": 300},
+            "e": {"x": ("c", 0.5, 2.4), "y": ("tau_r", 0.0, 2.0), "lines": 3, "n_omega": 400},
+            "g": {"x": ("c", 0.1, 10.0), "y": ("tau_p", 0.0, 2.0)},
+            "h": {"x": ("tau_r", 0.0, 3.0), "y": ("tau_p", 0.0, 1.0), "lines": 5, "n_omega": 300},
+            "i": {"x": ("c", 2.0, 6.0), "y": ("tau_r", 0.0, 3.0), "lines": 25},
+        },
+        "RESOLUTION": (100, 75), "MIN_CELLS": 60, "BOUND_POINTS": 20,
     },
     "07-claims-audit": {"ENSEMBLE_SIZE": 12, "SEED": 0},
 }

@@ -1,12 +1,11 @@
 """Every public function says what it takes, gives and raises.
 
 As python-control's ``docstrings_test.py`` does: the numpydoc ``Parameters`` section of each
-public function of ``pinsym.__all__`` and of ``pinsym.paper.audit`` (and of the model's
-constructors) is read and compared
-with its signature; every parameter is documented, nothing documented is
-missing from the signature, and ``Returns`` (or ``Yields``) and ``Raises`` sections are present
-where the callable returns a value or validates input.  Type hints are checked to be present on
-every parameter and on the return value."""
+public function of ``pinsym.__all__``, of ``pinsym.paper.audit`` and of ``pinsym.paper.charts``
+(and of the model's constructors) is read and compared with its signature; every parameter is
+documented, nothing documented is missing from the signature, and ``Returns`` (or ``Yields``) and
+``Raises`` sections are present where the callable returns a value or validates input.  Type
+hints are checked to be present on every parameter and on the return value."""
 
 import inspect
 import re
@@ -44,7 +43,7 @@ def documented_parameters(doc):
 METHODS = {"PinnedNetwork": ("__init__", "from_graph", "replace")}
 
 #: companion modules whose public functions are held to the same standard (named ``module.function``)
-MODULES = {"paper.audit": ps.paper.audit}
+MODULES = {"paper.audit": ps.paper.audit, "paper.charts": ps.paper.charts}
 
 
 def _public_callables():

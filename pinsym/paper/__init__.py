@@ -21,6 +21,9 @@ they are kept to compare orders of magnitude, never as exact references.
 :func:`gershgorin_margin_table`,     the tables of notebooks 01 and 03: ``H(c, l)`` against
 :func:`degree_l_network`,            exact margins, Lambert-W roots against the engine
 :func:`lambert_engine_comparison`    (:mod:`pinsym.paper.tables`)
+:mod:`pinsym.paper.charts`           the paper's bounds over exact stability charts, the
+                                     gap exact / bound, runs of root counts along a line, a
+                                     directed weighted network (notebook 06)
 :mod:`pinsym.paper.audit`            the audit of the paper's claims, one computed verdict per
                                      checkable statement (notebook 07)
 ===================================  =======================================================
@@ -40,7 +43,7 @@ __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "
            "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED", "network", "edge_probability",
            "SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
            "loglog_slope", "degree_l_network", "MarginRow", "gershgorin_margin_table", "LambertComparison",
-           "lambert_engine_comparison", "audit"]
+           "lambert_engine_comparison", "charts", "audit"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
 #: The paper does not give its instance; pinsym's is :func:`network`, the first connected draw
@@ -107,6 +110,10 @@ REPRODUCED = {
         "pinned nodes m": FIG_LARGE_C["m"],
         "order of |lambda_1 - mu*| in c (c >= 10)": "o(1)",  # eq. (lambda_large_c)
     },
+    "06-exact-stability-charts": {
+        "min exact / tau_p* (Prop. 1: >= 1)": ">= 1",     # Prop. 1: stable for tau_p < tau_p^*
+        "exact / tau_p^M, one pinned node (Prop. single_pin_thm1: >= 1)": ">= 1",   # stable for tau_p < tau_p^M
+    },
 }
 
 
@@ -116,4 +123,5 @@ from .panels import (SMALL_C_PARAMETERS, LargeCPanel, SmallCPanel, large_c_panel
                      loglog_slope, small_c_panel)
 from .tables import (LambertComparison, MarginRow, degree_l_network, gershgorin_margin_table,  # noqa: E402
                      lambert_engine_comparison)
+from . import charts  # noqa: E402  (the bounds over the exact charts of notebook 06)
 from . import audit  # noqa: E402  (the audit of the claims, on top of the above)
