@@ -53,7 +53,7 @@ import numpy as np
 from .. import _validate as _v
 from .._repr import short_repr
 from ..boundaries import stability_boundary
-from ..charts import PLANE_PARAMETERS, StabilityChart
+from ..charts import PLANE_PARAMETERS, StabilityChart, _window
 from ..criteria import single_pin_delay_curve, tau_p_star
 from ..errors import AssumptionError, ParameterError
 from ..model import PinnedNetwork
@@ -586,19 +586,6 @@ def directed_network(n: int = 20, chords: int = 20, pins: int = 3, seed: int = 0
 
 
 # ====================================================================================== helpers
-def _window(name, spec):
-    try:
-        pname, lo, hi = spec
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name}: expected (parameter, lo, hi), e.g. ('c', 0.1, 10), got {spec!r}") from None
-    pname = _v.choice(f"{name}[0]", pname, PLANE_PARAMETERS)
-    lo = _v.real(f"{name} ({pname}) lo", lo, minimum=0.0, strict=(pname == "c"))
-    hi = _v.real(f"{name} ({pname}) hi", hi)
-    if not hi > lo:
-        raise ParameterError(f"{name}: expected lo < hi, got ({pname!r}, {lo!r}, {hi!r})")
-    return pname, lo, hi
-
-
 def _star(net):
     """Proposition 1's ``tau_p^*`` as a float, from 15-digit arithmetic (a quarter of the time of
     the default 30 digits, and far more than a chart or a ratio needs)."""
