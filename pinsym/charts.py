@@ -98,6 +98,7 @@ import scipy.sparse as sp
 
 from . import _validate as _v
 from ._crossing import check_net, kit_of
+from .boundaries import _spec
 from . import _run
 from ._delta import LU, CharacteristicMatrix, _times
 from ._sweep import _Reduced
@@ -1238,12 +1239,6 @@ def _map(fn, tasks, executor, progress, what):
             out += map_tasks(fn, [t], executor if executor is not None else "serial")
             bar.update(1)
     return out
-
-
-def _spec(net):
-    L = net.L
-    L = sp.csr_matrix(L) if net.is_sparse else np.array(L)
-    return (L, tuple(int(i) for i in net.pinned), float(net.c), float(net.tau_r), float(net.tau_p))
 
 
 def _at(spec, xname, xv, yname, yv):
