@@ -16,7 +16,7 @@ from .errors import AssumptionError, ConvergenceError, ParameterError
 from .spectrum import count_roots_right_of
 
 __all__ = ["SWEEP_LOG", "SWEEP_PER_PERIOD", "CERTIFY_GAPS", "SWEEP_RTOL", "OPTIONS",
-           "sweep_crossings", "sweep_margin"]
+           "sweep_crossings", "sweep_margin", "frequency_grid"]
 
 #: Points of the log-spaced part of the frequency sweep.
 SWEEP_LOG = 1500
@@ -27,6 +27,12 @@ SWEEP_PER_PERIOD = 24
 CERTIFY_GAPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
 #: Default largest accepted relative half-width of the certified bracket.
 SWEEP_RTOL = 1e-3
+#: Largest network whose transfer matrix :class:`Modes` takes from an eigen-decomposition.
+MODES_MAX_N = 4000
+#: Largest condition number of the eigenvector matrix :class:`Modes` accepts.
+MODES_MAX_COND = 1e8
+#: Complex entries of one chunk of :meth:`Modes.block` (bounds its memory to ~64 MB).
+MODES_CHUNK = 4_000_000
 #: The options of :func:`sweep_margin`.
 OPTIONS = ("rtol", "n_log", "per_period")
 
@@ -35,24 +41,22 @@ def sweep_crossings(net, parameter="tau_p", n_log=SWEEP_LOG, per_period=SWEEP_PE
     """The crossings of :func:`pinsym.margins.crossing_delays` (arguments already checked)."""
     kit = kit_of(net)
     reduced = _Reduced(kit, parameter, net.pinned)
-    c = float(net.c)
+    ws = frequency_grid(kit, parameter, n_log, per_period)
+    return reduced.crossings(ws, np.array([reduced.moduli(w) for w in ws]))
+
+
+def frequency_grid(kit, parameter, n_log=SWEEP_LOG, per_period=SWEEP_PER_PERIOD):
+    """The frequencies of the sweep: ``n_log`` log-spaced up to the band edge
+    ``sqrt(c**2 + 2 c max L_ii)`` (every crossing lies below it) and, when the other delay
+    ``tau > 0``, ``per_period`` points per period ``2 pi / tau``."""
+    c = float(kit.c)
     w_max = np.sqrt(c * c + 2 * c * kit.k.max()) * (1 + 1e-9) + 1e-12
     w_min = w_max * 1e-9
     fixed = kit.tau_r if parameter == "tau_p" else kit.tau_p
     grid = [np.geomspace(w_min, w_max, int(n_log))]
     if fixed > 0:
         grid.append(np.linspace(w_min, w_max, int(np.ceil(w_max * fixed / (2 * np.pi) * per_period)) + 2))
-    ws = np.unique(np.concatenate(grid))
-    mods = np.array([reduced.moduli(w) for w in ws])
-    s = reduced.scale
-    out = []
-    for j in range(mods.shape[1]):
-        f = s * mods[:, j] - 1
-        for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
-            w, info = so.brentq(lambda x: s * reduced.moduli(x)[j] - 1, ws[i], ws[i + 1],
-                                xtol=1e-15, rtol=1e-14, full_output=True)
-            out.append(_crossing_at(kit, parameter, reduced, w, info.iterations))
-    return sorted(out, key=lambda x: x.tau)
+    return np.unique(np.concatenate(grid))
 
 
 def sweep_margin(net, parameter, *, rtol=SWEEP_RTOL, n_log=SWEEP_LOG, per_period=SWEEP_PER_PERIOD):
@@ -106,9 +110,10 @@ class _Reduced:
     transmission term, a diagonal (``s = 1``, ``sigma = -1``).
     """
 
-    def __init__(self, kit, parameter, pinned):
+    def __init__(self, kit, parameter, pinned, modes=None):
         self.kit, self.parameter = kit, parameter
         self.P = list(pinned)
+        self.modes = modes if parameter == "tau_p" else None
         if parameter == "tau_p":
             self.scale, self.sigma = kit.c, 1
             self.E = np.zeros((kit.n, len(self.P)))
@@ -119,6 +124,8 @@ class _Reduced:
 
     def matrix(self, w):
         lam = 1j * w
+        if self.modes is not None:
+            return self.modes.block_at(w, self.P)
         if self.parameter == "tau_p":
             return self.kit.factor(lam, ep=0.0).solve(self.E)[self.P, :]
         diag = lam + self.kit.k + self.kit.c * self.kit.d * np.exp(-lam * self.kit.tau_p)
@@ -136,6 +143,77 @@ class _Reduced:
         gk = g[np.argmin(np.abs(self.scale * np.abs(g) - 1))]
         phase = np.mod(-np.angle(-1 / (self.sigma * self.scale * gk)), 2 * np.pi)
         return float(phase / w)
+
+    def crossings(self, ws, mods, first=False):
+        """The crossings at the sign changes of ``scale * mods - 1`` on the grid ``ws``
+        (``mods[i]`` the sorted moduli at ``ws[i]``), each refined by Brent's method; sorted
+        by delay.  ``first=True``: only the crossing of smallest delay (one null-vector
+        computation instead of one per crossing); ``[]`` if there is none."""
+        s = self.scale
+        found = []
+        for j in range(mods.shape[1]):
+            f = s * mods[:, j] - 1
+            for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
+                w, info = so.brentq(lambda x: s * self.moduli(x)[j] - 1, ws[i], ws[i + 1],
+                                    xtol=1e-15, rtol=1e-14, full_output=True)
+                found.append((self.delay(w), w, info.iterations))
+        found.sort()
+        if first:
+            found = found[:1]
+        return [_crossing_at(self.kit, self.parameter, self, w, it) for _, w, it in found]
+
+
+class Modes:
+    """The transfer matrix ``M(w)^{-1}`` of the unpinned network without transmission delay
+    from one eigen-decomposition: ``M(w) = j w I + L = V diag(j w + theta) V^{-1}``, so
+    ``[M(w)^{-1}]_ab = sum_k V_ak (V^{-1})_kb / (j w + theta_k)``.  A block ``[M^{-1}]_SS`` on
+    a whole frequency grid then costs ``|S|^2 n`` per frequency instead of a factorisation,
+    and the diagonal (every node as the single pinned node) ``n^2``.
+
+    :meth:`of` gives ``None`` where this does not apply: ``tau_r > 0``, or an eigenvector
+    matrix of condition number above :data:`MODES_MAX_COND` (a defective ``L``).
+    """
+
+    def __init__(self, theta, V, Vi):
+        self.theta, self.V, self.Vi = theta, V, Vi
+        self.n = V.shape[0]
+
+    @classmethod
+    def of(cls, kit):
+        if kit.tau_r != 0 or kit.n > MODES_MAX_N:
+            return None
+        A = kit.A_dense()
+        L = np.diag(kit.k) - A
+        if np.array_equal(L, L.T):
+            theta, V = np.linalg.eigh(L)
+            return cls(theta.astype(complex), V, V.T)
+        theta, V = np.linalg.eig(L)
+        cond = np.linalg.cond(V)
+        if not np.isfinite(cond) or cond > MODES_MAX_COND:
+            return None
+        return cls(theta, V, np.linalg.inv(V))
+
+    def _resolvent(self, ws):
+        return 1.0 / (1j * np.asarray(ws, dtype=float)[:, None] + self.theta[None, :])
+
+    def block(self, ws, S):
+        """``[M(w)^{-1}]_SS`` for every ``w`` in ``ws``: shape ``(len(ws), |S|, |S|)``."""
+        S = list(S)
+        VS, ViS = self.V[S, :], self.Vi[:, S]
+        out = np.empty((len(ws), len(S), len(S)), dtype=complex)
+        step = max(1, MODES_CHUNK // max(1, len(S) * self.n))
+        for a in range(0, len(ws), step):
+            R = self._resolvent(ws[a:a + step])
+            out[a:a + step] = (VS[None, :, :] * R[:, None, :]) @ ViS
+        return out
+
+    def block_at(self, w, S):
+        return self.block(np.array([w]), S)[0]
+
+    def diagonal(self, ws):
+        """``[M(w)^{-1}]_ii`` for every ``w`` in ``ws`` and every node ``i``: ``(len(ws), n)``."""
+        P = (self.V * self.Vi.T).T              # P[k, i] = V_ik (V^{-1})_ki
+        return self._resolvent(ws) @ P
 
 
 def _crossing_at(kit, parameter, reduced, w, iterations):

@@ -104,7 +104,7 @@ from ._delta import LU, CharacteristicMatrix, _times
 from ._sweep import _Reduced
 from .errors import AssumptionError, ConvergenceError, ParameterError
 from .model import PinnedNetwork
-from .parallel import map_tasks
+from .parallel import progress_map
 
 __all__ = ["PLANE_PARAMETERS", "CrossingCurve", "CrossingCurves", "StabilityChart",
            "ChartInconsistency", "crossing_curves", "stability_chart", "LINES", "N_OMEGA", "STEP",
@@ -1228,17 +1228,8 @@ def _interior_points(region, xs, ys, which):
 
 
 def _map(fn, tasks, executor, progress, what):
-    """:func:`pinsym.parallel.map_tasks`, with a progress bar over the tasks if asked."""
-    if not progress or not tasks:
-        return map_tasks(fn, tasks, executor)
-    from tqdm.auto import tqdm
-
-    out = []
-    with tqdm(total=len(tasks), desc=what, leave=False) as bar:
-        for t in tasks:             # in order, one at a time, so the bar moves
-            out += map_tasks(fn, [t], executor if executor is not None else "serial")
-            bar.update(1)
-    return out
+    """:func:`pinsym.parallel.progress_map` (one progress bar over the tasks, if asked)."""
+    return progress_map(fn, tasks, executor, progress, what)
 
 
 def _at(spec, xname, xv, yname, yv):

@@ -44,7 +44,7 @@ from concurrent.futures.process import BrokenProcessPool
 from ._env import _deterministic_environ
 from .errors import ParameterError, PinsymError
 
-__all__ = ["POOL_STARTUP_SECONDS", "map_tasks", "memoised_map"]
+__all__ = ["POOL_STARTUP_SECONDS", "map_tasks", "memoised_map", "progress_map"]
 
 #: What a process pool costs before it computes anything, in seconds: spawning the workers,
 #: importing pinsym in them (numpy, scipy, sympy, mpmath, networkx) and the first-call set-up
@@ -132,6 +132,29 @@ def map_tasks(fn, tasks, executor=None):
         t0 = time.perf_counter()
         out.append(fn(task))
         seconds.append(time.perf_counter() - t0)
+    return out
+
+
+def progress_map(fn, tasks, executor=None, progress=False, what="tasks"):
+    """:func:`map_tasks`, with a progress bar (tqdm, stderr) over the tasks when ``progress``.
+
+    With a bar the tasks are handed over in chunks of one per worker, so that the bar moves
+    while the executor still runs them side by side; results stay in task order.
+    """
+    tasks = list(tasks)
+    if not progress or not tasks:
+        return map_tasks(fn, tasks, executor)
+    import sys
+
+    from tqdm.auto import tqdm
+
+    chunk = 1 if executor in (None, "serial") else max(1, os.cpu_count() or 1)
+    out = []
+    with tqdm(total=len(tasks), desc=what, leave=False, file=sys.stderr) as bar:
+        for a in range(0, len(tasks), chunk):
+            part = tasks[a:a + chunk]
+            out += map_tasks(fn, part, executor if executor is not None else "serial")
+            bar.update(len(part))
     return out
 
 

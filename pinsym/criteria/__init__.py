@@ -5,6 +5,7 @@
 :func:`tau_p_star`                 Proposition 1's ``tau_p^*`` = min over pinned nodes of ``H``
 :func:`single_pin_delay_bound`     Proposition single_pin_thm1: ``tau_p^M``, ``omega``, ``Z``
 :func:`single_pin_delay_curve`     the same for many ``c`` (modal data computed once)
+:func:`single_pin_delay_bounds`    the same for every node as the single pinned node
 :func:`single_pin_modal_weights`   eigenvalues ``theta_i`` and weights ``xi_i zeta_i`` of (chsing)
 :func:`lambert_w_roots`            Proposition single_pin_thm2 (``tau_r = tau_p``, ``L_ii = l``)
 :func:`small_c_slope`              ``lambda_1^1`` of eqs. (lambda11), (approxc)
@@ -41,14 +42,14 @@ from .gershgorin import GERSHGORIN_SCAN, gershgorin_delay_bound, tau_p_star
 from .lambert import lambert_w_roots
 from .perturbation import large_c_limit, small_c_coefficients, small_c_estimate, small_c_slope
 from .single_pin import (DIAGONALISABLE_COND, GROUP_RTOL, REAL_SPECTRUM_RTOL, WEIGHT_ATOL, SinglePinBound,
-                         SinglePinCurve, single_pin_delay_bound, single_pin_delay_curve,
-                         single_pin_modal_weights)
+                         SinglePinCurve, single_pin_delay_bound, single_pin_delay_bounds,
+                         single_pin_delay_curve, single_pin_modal_weights)
 
 __all__ = [
     "GERSHGORIN_SCAN", "GROUP_RTOL", "WEIGHT_ATOL", "REAL_SPECTRUM_RTOL", "DIAGONALISABLE_COND",
     "gershgorin_delay_bound", "tau_p_star",
-    "SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_curve",
-    "single_pin_modal_weights",
+    "SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_bounds",
+    "single_pin_delay_curve", "single_pin_modal_weights",
     "lambert_w_roots",
     "small_c_slope", "small_c_coefficients", "small_c_estimate",
     "large_c_limit",

@@ -21,15 +21,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import math
+
 import mpmath as mp
 import numpy as np
 
 from .. import _validate as _v
-from ..errors import AssumptionError, ConvergenceError, ParameterError, PinsymError
+from ..errors import AssumptionError, ConvergenceError, ParameterError, PinnedSetError, PinsymError
 from ._common import dense_L, left_perron
 
-__all__ = ["SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_curve",
-           "single_pin_modal_weights"]
+__all__ = ["SinglePinBound", "SinglePinCurve", "single_pin_delay_bound", "single_pin_delay_bounds",
+           "single_pin_delay_curve", "single_pin_modal_weights"]
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
@@ -219,24 +221,34 @@ def single_pin_modal_weights(net: PinnedNetwork, reading: str = "derived",
     L = dense_L(net)
     if eig_dps is not None:
         return _modal_weights_mp(L, q, reading, _v.dps(eig_dps, default=30))
-    symmetric = np.array_equal(L, L.T)
-    if symmetric:
+    return _node_weights(_eigen(L), q, reading, L)
+
+
+def _eigen(L):
+    """``(theta, V, Vi)``: the eigen-decomposition ``L = V diag(theta) Vi`` (LAPACK), real
+    spectrum and diagonalisability checked, eigenvalues ascending."""
+    if np.array_equal(L, L.T):
         th, V = np.linalg.eigh(L)
-        wt = V[q, :] ** 2
-    else:
-        th, V = np.linalg.eig(L)
-        scale = max(1.0, float(np.abs(th).max()))
-        if np.abs(th.imag).max() > REAL_SPECTRUM_RTOL * scale:
-            raise AssumptionError("L must have a real spectrum (Proposition single_pin_thm1); got an "
-                                  f"eigenvalue {th[np.argmax(np.abs(th.imag))]:.6g}")
-        cond = np.linalg.cond(V)
-        if not np.isfinite(cond) or cond > DIAGONALISABLE_COND:
-            raise AssumptionError("L must be diagonalisable (Proposition single_pin_thm1); its "
-                                  f"eigenvector matrix has condition number {cond:.3g}")
-        order = np.argsort(th.real)
-        th, V = th.real[order], V[:, order]
-        Vi = np.linalg.inv(V)
-        wt = np.real(V[q, :] * Vi[:, q])
+        return th, V, V.T
+    th, V = np.linalg.eig(L)
+    scale = max(1.0, float(np.abs(th).max()))
+    if np.abs(th.imag).max() > REAL_SPECTRUM_RTOL * scale:
+        raise AssumptionError("L must have a real spectrum (Proposition single_pin_thm1); got an "
+                              f"eigenvalue {th[np.argmax(np.abs(th.imag))]:.6g}")
+    cond = np.linalg.cond(V)
+    if not np.isfinite(cond) or cond > DIAGONALISABLE_COND:
+        raise AssumptionError("L must be diagonalisable (Proposition single_pin_thm1); its "
+                              f"eigenvector matrix has condition number {cond:.3g}")
+    order = np.argsort(th.real)
+    th, V = th.real[order], V[:, order]
+    return th, V, np.linalg.inv(V)
+
+
+def _node_weights(eigen, q, reading, L):
+    """The modal weights of node ``q`` as the single pinned node (see
+    :func:`single_pin_modal_weights`), from :func:`_eigen`."""
+    th, V, Vi = eigen
+    wt = np.real(V[q, :] * Vi[:, q])
     order = np.argsort(th)
     th, wt = th[order], wt[order]
     if reading == "printed":
@@ -318,6 +330,97 @@ def single_pin_delay_bound(net: PinnedNetwork, dps: int = 30, reading: str = "de
     dps = _v.dps(dps, default=30)
     prep = _single_pin_prepare(_group_modes(th, wt), dps)
     return _single_pin_solve(prep, net.c, dps, net.pinned[0], reading)
+
+
+def single_pin_delay_bounds(net: PinnedNetwork, nodes: Iterable[int] | None = None, dps: int = 15,
+                            reading: str = "derived") -> list[SinglePinBound]:
+    """:func:`single_pin_delay_bound` for each of ``nodes`` as the single pinned node.
+
+    One eigen-decomposition of ``L`` serves every node (only the modal weights depend on the
+    node), and the partial-fraction coefficients ``gammas`` are formed in double precision
+    (from double-precision eigen-data, as :func:`single_pin_delay_bound` does by default), so
+    a column of ``tau_p^M`` over all 100 nodes of the paper's network takes a fraction of a
+    second.  The results agree with :func:`single_pin_delay_bound` to about ``1e-13``
+    relative (``tests/test_design.py``).
+
+    Parameters
+    ----------
+    net : PinnedNetwork
+        As in :func:`single_pin_delay_bound`, except that its pinned set is not used.
+    nodes : iterable of int, optional
+        Node indices (default: every node).
+    dps : int
+        Digits of the secular-equation solve (default 15).
+    reading : {"derived", "printed"}
+
+    Returns
+    -------
+    list of SinglePinBound
+        In the order of ``nodes``.
+
+    Raises
+    ------
+    AssumptionError, ParameterError
+        As :func:`single_pin_delay_bound`.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from pinsym import PinnedNetwork
+    >>> net = PinnedNetwork.from_graph(nx.path_graph(3), c=2.0)
+    >>> [round(float(b.tau_p), 10) for b in single_pin_delay_bounds(net)]   # ends alike
+    [1.2525657581, 2.3827546223, 1.2525657581]
+    """
+    nodes = list(range(net.n)) if nodes is None else [int(q) for q in nodes]
+    if not nodes:
+        return []
+    for q in nodes:
+        if not 0 <= q < net.n:
+            raise PinnedSetError(f"nodes: {q} is not a node index in 0..{net.n - 1}")
+    _check_single_pin(net.replace(pinned=[nodes[0]]))
+    _v.choice("reading", reading, ("derived", "printed"))
+    dps = _v.dps(dps, default=15)
+    L = dense_L(net)
+    eigen = _eigen(L)
+    out = []
+    for q in nodes:
+        modes = _group_modes(*_node_weights(eigen, q, reading, L))
+        prep = _single_pin_prepare(modes, dps, exact=False)
+        out.append(_single_pin_solve(prep, net.c, dps, q, reading, guess=_float_secular_root(prep, net.c)))
+    return out
+
+
+def _float_secular_root(prep, c):
+    """The root of (eqnx3) in double precision when all ``gammas >= 0`` (else ``None``):
+    bisection on the logarithm of ``z``, then Newton, both safeguarded by the bracket
+    ``[c**2 W_0**2, c**2]``; a starting point for the multiprecision solve."""
+    g = np.array([float(x) for x in prep[2]])
+    d = np.array([float(x) for x in prep[3]])
+    if (g < 0).any():
+        return None
+    c2 = float(c) ** 2
+    lo, hi = c2 * g[0], c2
+    if not 0 < lo < hi:
+        return None
+    f = lambda z: c2 * np.sum(g / (z + d)) - 1  # noqa: E731
+    for _ in range(200):
+        mid = math.sqrt(lo * hi)
+        if f(mid) > 0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-6 * hi:
+            break
+    z = math.sqrt(lo * hi)
+    for _ in range(20):
+        step = f(z) / (-c2 * np.sum(g / (z + d) ** 2))
+        zn = z - step
+        if not lo <= zn <= hi:
+            break
+        z = zn
+        if abs(step) <= 1e-15 * z:
+            break
+    return z
 
 
 def single_pin_delay_curve(net: PinnedNetwork, cs: Iterable[float], dps: int = 30, reading: str = "derived",
@@ -415,10 +518,22 @@ def _group_modes(th, wt):
     return [thetas[i] for i in keep], [weights[i] for i in keep]
 
 
-def _single_pin_prepare(modes, dps):
-    """Partial-fraction data ``(thetas, W, gammas, thetas**2)`` of (eqnx3), independent of ``c``."""
+def _single_pin_prepare(modes, dps, exact=True):
+    """Partial-fraction data ``(thetas, W, gammas, thetas**2)`` of (eqnx3), independent of ``c``;
+    ``exact=False`` forms ``gammas`` in double precision (one matrix product, not ``m**2``
+    multiprecision divisions)."""
     th, W = modes
     m = len(th)
+    if not exact:
+        thf = np.array([float(x) for x in th])
+        Wf = np.array([float(x) for x in W])
+        with np.errstate(divide="ignore"):
+            C = 1.0 / (thf[:, None] + thf[None, :])
+        gf = 2 * thf[1:] * Wf[1:] * (C[1:, :] @ Wf)
+        with mp.workdps(dps + 10):
+            gam = [mp.mpf(W[0]) ** 2] + [mp.mpf(float(g)) for g in gf]
+            th = [mp.mpf(x) for x in th]
+            return th, [mp.mpf(x) for x in W], gam, [x * x for x in th]
     with mp.workdps(dps + 10):
         th = [mp.mpf(x) for x in th]
         W = [mp.mpf(x) for x in W]
@@ -429,7 +544,7 @@ def _single_pin_prepare(modes, dps):
         return th, W, gam, [x * x for x in th]
 
 
-def _single_pin_solve(prep, c, dps, q, reading):
+def _single_pin_solve(prep, c, dps, q, reading, guess=None):
     th, W, gam, d = prep
     with mp.workdps(dps + 10):
         c = mp.mpf(c)
@@ -443,7 +558,12 @@ def _single_pin_solve(prep, c, dps, q, reading):
 
         unique = all(g >= 0 for g in gam)
         if unique:
-            Z = [_newton_bracketed(f, df, c2 * W[0] ** 2, c2)]
+            lo, hi = c2 * W[0] ** 2, c2
+            if guess is not None:       # a double-precision root: bracket it tightly
+                glo, ghi = mp.mpf(guess) * (1 - mp.mpf(1e-12)), mp.mpf(guess) * (1 + mp.mpf(1e-12))
+                if lo <= glo and ghi <= hi and f(glo) >= 0 >= f(ghi):
+                    lo, hi = glo, ghi
+            Z = [_newton_bracketed(f, df, lo, hi)]
         else:
             Z = _all_positive_roots(f, df, gam, d, c2)
         taus, paper = [], None
