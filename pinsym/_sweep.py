@@ -30,7 +30,7 @@ SWEEP_RTOL = 1e-3
 #: Largest network whose transfer matrix :class:`Modes` takes from an eigen-decomposition.
 MODES_MAX_N = 4000
 #: Largest condition number of the eigenvector matrix :class:`Modes` accepts.
-MODES_MAX_COND = 1e8
+MODES_MAX_COND = 1e6
 #: Complex entries of one chunk of :meth:`Modes.block` (bounds its memory to ~64 MB).
 MODES_CHUNK = 4_000_000
 #: The options of :func:`sweep_margin`.
@@ -144,22 +144,28 @@ class _Reduced:
         phase = np.mod(-np.angle(-1 / (self.sigma * self.scale * gk)), 2 * np.pi)
         return float(phase / w)
 
-    def crossings(self, ws, mods, first=False):
+    def crossings(self, ws, mods, first=False, vectors=True):
         """The crossings at the sign changes of ``scale * mods - 1`` on the grid ``ws``
         (``mods[i]`` the sorted moduli at ``ws[i]``), each refined by Brent's method; sorted
         by delay.  ``first=True``: only the crossing of smallest delay (one null-vector
-        computation instead of one per crossing); ``[]`` if there is none."""
+        computation instead of one per crossing); ``[]`` if there is none.
+        ``vectors=False``: ``(tau, omega, iterations)`` triples instead of :class:`Crossing`
+        records (no null vectors: no factorisation of ``Delta``)."""
         s = self.scale
         found = []
         for j in range(mods.shape[1]):
             f = s * mods[:, j] - 1
+            g = lambda x: s * self.moduli(x)[j] - 1  # noqa: E731
             for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
-                w, info = so.brentq(lambda x: s * self.moduli(x)[j] - 1, ws[i], ws[i + 1],
-                                    xtol=1e-15, rtol=1e-14, full_output=True)
+                if np.sign(g(ws[i])) == np.sign(g(ws[i + 1])):
+                    continue        # a sign change of the grid's rounding only (a tangency)
+                w, info = so.brentq(g, ws[i], ws[i + 1], xtol=1e-15, rtol=1e-14, full_output=True)
                 found.append((self.delay(w), w, info.iterations))
         found.sort()
         if first:
             found = found[:1]
+        if not vectors:
+            return found
         return [_crossing_at(self.kit, self.parameter, self, w, it) for _, w, it in found]
 
 
@@ -209,6 +215,23 @@ class Modes:
 
     def block_at(self, w, S):
         return self.block(np.array([w]), S)[0]
+
+    def bordered(self, R, S, GSS, j, gjj):
+        """``[M(w)^{-1}]`` on ``S + [j]`` for every frequency of the resolvent ``R``
+        (:meth:`resolvent`), from the block ``GSS`` on ``S`` and the diagonal entries ``gjj``
+        of ``j``: two products of ``|S| n`` per frequency instead of ``|S|^2 n``."""
+        S = list(S)
+        m = len(S)
+        out = np.empty((R.shape[0], m + 1, m + 1), dtype=complex)
+        out[:, :m, :m] = GSS
+        out[:, :m, m] = (R * self.Vi[:, j][None, :]) @ self.V[S, :].T
+        out[:, m, :m] = (R * self.V[j, :][None, :]) @ self.Vi[:, S]
+        out[:, m, m] = gjj
+        return out
+
+    def resolvent(self, ws):
+        """``1 / (j w + theta_k)`` on the grid ``ws``: shape ``(len(ws), n)``."""
+        return self._resolvent(ws)
 
     def diagonal(self, ws):
         """``[M(w)^{-1}]_ii`` for every ``w`` in ``ws`` and every node ``i``: ``(len(ws), n)``."""

@@ -80,7 +80,7 @@ from . import _validate as _v
 from ._crossing import VERIFY_DELTA, kit_of, verify_counts, zero_delay_bound
 from ._repr import short_repr
 from ._sweep import Modes, _Reduced, frequency_grid
-from .errors import AssumptionError, ParameterError, PinnedSetError
+from .errors import AssumptionError, ParameterError, PinnedSetError, PinsymError
 from .model import PinnedNetwork
 from .parallel import progress_map
 
@@ -561,14 +561,17 @@ class _Design:
         if net.c <= 0:
             raise ParameterError(f"c: the pinning strength must be > 0 to design a pinning, got {net.c!r}")
         self.net, self.objective = net, objective
-        self.kit = kit_of(net)
+        self.kit = kit_of(net)          # unpinned: the reduced matrices use Delta without pinning
         self.evaluations = 0
         self.cache = {}
         self.crossings = {}
         self.R = None
+        self.base = None                # (set, its block on the grid): the greedy's current set
+        self.modes = None
         if objective == "delay_margin":
             self.modes = Modes.of(self.kit)
             self.ws = frequency_grid(self.kit, "tau_p")
+            self._diag = self._res = None
 
     # ------------------------------------------------------------------ one set
     def value(self, S):
@@ -578,31 +581,54 @@ class _Design:
             if not self._feasible(key):
                 self.cache[key] = [0.0, math.nan, "violates_H", True]
             elif self.objective == "delay_margin":
-                self.cache[key] = self._margin(key)
+                self.cache[key] = self._margin(list(S))
             else:
                 self.decay_rates([key], None, False)
         return self.cache[key][0]
 
-    def _margin(self, S):
-        kit = kit_of(self.net.replace(pinned=S))
-        red = _Reduced(kit, "tau_p", S, self.modes)
-        self.evaluations += 1
-        if self.modes is not None:
-            G = self.modes.block(self.ws, S)
-        else:
-            G = np.array([red.matrix(w) for w in self.ws])
+    def diagonal(self):
+        """``[M(w)^{-1}]_ii`` of every node on the grid (computed once)."""
+        if self._diag is None:
+            self._diag = self.modes.diagonal(self.ws) if self.modes is not None else self._diagonal(self.ws)
+        return self._diag
+
+    def block(self, S):
+        """``[M(w)^{-1}]_SS`` on the grid, ``S`` in the given order: bordered from the current
+        base set when ``S`` is the base plus one node (the greedy's candidates)."""
+        S = list(S)
+        if self.modes is None:
+            red = _Reduced(self.kit, "tau_p", S)
             _run.tick(len(self.ws))
+            return np.array([red.matrix(w) for w in self.ws])
+        if self.base is not None and len(S) == len(self.base[0]) + 1 and S[:-1] == list(self.base[0]):
+            if self._res is None:
+                self._res = self.modes.resolvent(self.ws)
+            j = S[-1]
+            return self.modes.bordered(self._res, self.base[0], self.base[1], j, self.diagonal()[:, j])
+        if len(S) == 1 and self._diag is not None:
+            return self._diag[:, S[0]][:, None, None]
+        return self.modes.block(self.ws, S)
+
+    def set_base(self, S):
+        """Make ``S`` (in this order) the set whose block the next candidates border."""
+        self.base = (tuple(S), self.block(S)) if self.modes is not None else None
+
+    def _margin(self, S):
+        G = self.block(S)
+        self.evaluations += 1
         if len(S) == 1:
             mods = np.abs(G[:, :, 0])
         else:
             mods = -np.sort(-np.abs(np.linalg.eigvals(G)), axis=1)
-        return self._first(S, red.crossings(self.ws, mods, first=True))
+        red = _Reduced(self.kit, "tau_p", S, self.modes)
+        return self._first(tuple(sorted(S)), red.crossings(self.ws, mods, first=True, vectors=False))
 
-    def _first(self, S, found):
+    def _first(self, key, found):
         if not found:
             return [math.inf, math.nan, "no_crossing", None]
-        self.crossings[S] = found[0]
-        return [float(found[0].tau), float(found[0].omega), "crossing", None]
+        tau, w, _ = found[0]
+        self.crossings[key] = (float(tau), float(w))
+        return [float(tau), float(w), "crossing", None]
 
     def certify_set(self, S, value, certify):
         """Whether the value of ``S`` is certified (``certify=False``: not checked)."""
@@ -614,8 +640,8 @@ class _Design:
             if entry[2] != "crossing":
                 entry[3] = False
             else:
-                x = self.crossings[key]
-                entry[3] = _certify_task((_spec(self.net, key), x.tau, x.speed, self._bound()))
+                tau, w = self.crossings[key]
+                entry[3] = _certify_task((_spec(self.net, key), tau, w, self._bound()))
                 self.evaluations += 2
         return bool(entry[3])
 
@@ -630,16 +656,16 @@ class _Design:
     # ------------------------------------------------------------------ many sets
     def single_margins(self, nodes, certify, executor, progress):
         """``(margin, omega, certified, status)`` of each of ``nodes`` as the single pin."""
-        ws = self.ws
-        diag = self.modes.diagonal(ws) if self.modes is not None else self._diagonal(ws)
+        ws, diag = self.ws, self.diagonal()
         for i in nodes:
-            key = (i,)
-            red = _Reduced(kit_of(self.net.replace(pinned=key)), "tau_p", key, self.modes)
-            self.cache[key] = self._first(key, red.crossings(ws, np.abs(diag[:, i])[:, None], first=True))
+            red = _Reduced(self.kit, "tau_p", [i], self.modes)
+            found = red.crossings(ws, np.abs(diag[:, i])[:, None], first=True, vectors=False)
+            self.cache[(i,)] = self._first((i,), found)
+        self.evaluations += len(nodes)
         if certify:
             todo = [(i,) for i in nodes if self.cache[(i,)][2] == "crossing"]
             R = self._bound()
-            tasks = [(_spec(self.net, k), self.crossings[k].tau, self.crossings[k].speed, R) for k in todo]
+            tasks = [(_spec(self.net, k),) + self.crossings[k] + (R,) for k in todo]
             oks = progress_map(_certify_task, tasks, executor, progress, "rank_pins: certificates")
             self.evaluations += 2 * len(tasks)
             for k, ok in zip(todo, oks):
@@ -654,7 +680,7 @@ class _Design:
         dm = delay_margin(self.net.replace(pinned=S), method="march")
         self.evaluations += dm.evaluations
         if dm.status == "crossing":
-            self.crossings[S] = dm.crossing
+            self.crossings[S] = (float(dm.value), float(dm.omega))
             return [float(dm.value), float(dm.omega), "crossing", True]
         if dm.status == "unstable_at_zero":
             return [0.0, math.nan, "unstable_at_zero", True]
@@ -712,6 +738,8 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
         sets.append(tuple(S))
         values.append(design.value(S))
     stale = None
+    if S:
+        design.set_base(S)
     while len(S) < m:
         cands = [j for j in range(net.n) if j not in S]
         f_S = design.value(S) if S else 0.0
@@ -741,6 +769,8 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
         S.append(j)
         sets.append(tuple(S))
         values.append(design.value(S))
+        if len(S) < m:
+            design.set_base(S)
     return sets, values, forced
 
 
@@ -786,13 +816,22 @@ def _spec(net, pinned):
 
 
 def _certify_task(task):
-    """Executor task: the root counts on either side of a crossing confirm it."""
-    spec, tau, speed, R = task
+    """Executor task: the root counts on either side of the crossing ``j omega`` at ``tau``
+    confirm it (the root speed, from the null vectors, sets the offset of the counts)."""
+    from ._crossing import root_speed
+
+    spec, tau, omega, R = task
     L, pinned, c, tau_r, tau_p = spec
     net = PinnedNetwork(L, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p)
+    k = kit_of(net).with_delay("tau_p", tau)
+    lam = 1j * omega
+    v, w = k.null_vectors(lam, refine=2)
+    if k.backward_error(lam, v) > 1e-8:
+        return False
+    speed = float(root_speed(k, "tau_p", lam, v, w).real)
     try:
         kb, ka, _, _ = verify_counts(net, "tau_p", tau, speed, VERIFY_DELTA, R)
-    except Exception:           # a count that cannot separate the root from the axis
+    except PinsymError:         # a count that cannot separate the root from the axis
         return False
     return kb == 0 and ka >= 1
 

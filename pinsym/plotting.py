@@ -46,7 +46,8 @@ from pathlib import Path
 from ._env import FIGURES, local_figures
 from .errors import ParameterError
 
-__all__ = ["FIGURES", "STYLE", "COLORS", "use_style", "save", "show", "png_bytes", "figure_path", "show_saved"]
+__all__ = ["FIGURES", "STYLE", "COLORS", "use_style", "save", "show", "png_bytes", "figure_path", "show_saved",
+           "stability_chart", "root_plot", "pin_ranking"]
 
 #: Colours of the paper's legend: the estimate (blue +), simulation (red diamond), exact (black).
 COLORS = {"estimate": "tab:blue", "simulation": "tab:red", "exact": "black", "bound": "tab:green",
@@ -412,6 +413,88 @@ def root_plot(roots, ax=None, *, label=None, annotate=True, axis_kw=None, **kw):
                             fontsize=8)
     ax.set_xlabel(r"$\mathrm{Re}\,\lambda$")
     ax.set_ylabel(r"$\mathrm{Im}\,\lambda$")
+    return ax
+
+
+def pin_ranking(ranking, ax=None, *, against="degree", bounds=True, label_top=3, logy=None, **kw):
+    """Each node's exact score as the single pinned node against a heuristic, bounds beside.
+
+    Parameters
+    ----------
+    ranking : PinRanking
+        From :func:`pinsym.rank_pins` (anything with ``score``, ``node``, ``certified``,
+        ``objective`` and the heuristic and bound columns).
+    ax : matplotlib.axes.Axes, optional
+        Default: a new figure's axes.
+    against : str
+        The heuristic column on the horizontal axis: ``"degree"`` (default),
+        ``"eigenvector"``, ``"pagerank"``, ``"psi"`` or ``"small_c"``.
+    bounds : bool
+        For a delay margin, also draw the paper's bounds of every node (``tau_p_M``: open
+        circles, ``tau_p_star``: dots) where they are finite.
+    label_top : int
+        Write the labels of the best ``label_top`` nodes.
+    logy : bool, optional
+        Logarithmic score axis (default: when the finite scores span more than a factor 20).
+    **kw
+        ``Axes.scatter`` keywords of the exact scores.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> r = SimpleNamespace(objective="delay_margin", node=(2, 1, 0), score=np.array([3.0, 2.0, 1.0]),
+    ...                     certified=np.array([True, True, False]), degree=np.array([2.0, 1.0, 1.0]),
+    ...                     tau_p_M=np.array([3.0, 2.0, 1.0]), tau_p_star=np.array([0.5, 0.6, 0.6]))
+    >>> ax = pin_ranking(r)
+    >>> [t.get_text() for t in ax.texts], ax.get_xlabel()
+    (['2', '1', '0'], 'degree')
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    if against not in ("degree", "eigenvector", "pagerank", "psi", "small_c"):
+        raise ParameterError(f"against: expected degree, eigenvector, pagerank, psi or small_c, got {against!r}")
+    x = np.asarray(getattr(ranking, against), dtype=float)
+    y = np.asarray(ranking.score, dtype=float)
+    cert = np.asarray(ranking.certified, dtype=bool)
+    if ax is None:
+        _, ax = plt.subplots()
+    margin = ranking.objective == "delay_margin"
+    name = "exact delay margin $\\tau_p$" if margin else "decay rate $-\\mathrm{Re}\\,\\lambda_1$"
+    style = {"marker": "o", "s": 22, "c": COLORS["exact"], "zorder": 3, "label": name + " (certified)"}
+    style.update(kw)
+    ok = np.isfinite(y)
+    if (ok & cert).any():
+        ax.scatter(x[ok & cert], y[ok & cert], **style)
+    if (ok & ~cert).any():
+        ax.scatter(x[ok & ~cert], y[ok & ~cert], marker="x", s=26, c=COLORS["simulation"], zorder=3,
+                   label=name + " (not certified)")
+    if margin and bounds:
+        for col, mk, lab, face in (("tau_p_M", "o", "$\\tau_p^M$ (Prop. single_pin_thm1)", "none"),
+                                   ("tau_p_star", ".", "$\\tau_p^*$ (Prop. 1)", COLORS["bound"])):
+            b = np.asarray(getattr(ranking, col, np.full(len(y), np.nan)), dtype=float)
+            fin = np.isfinite(b)
+            if fin.any():
+                ax.scatter(x[fin], b[fin], marker=mk, s=40 if mk == "o" else 30, facecolors=face,
+                           edgecolors=COLORS["bound"], zorder=2, label=lab)
+    for i in range(min(int(label_top), len(y))):
+        if np.isfinite(y[i]):
+            ax.annotate(str(ranking.node[i]), (x[i], y[i]), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    fin = y[ok & (y > 0)]
+    if logy is None:
+        logy = fin.size > 0 and fin.max() / fin.min() > 20
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(against.replace("_", " "))
+    ax.set_ylabel(name)
+    ax.legend(loc="best", fontsize=8)
     return ax
 
 
