@@ -25,7 +25,7 @@ from .margins import Crossing, DelayMargin, delay_margin
 from .sensitivity import root_sensitivity
 from .boundaries import StabilityBoundary, stability_boundary
 from .charts import ChartInconsistency, CrossingCurve, CrossingCurves, StabilityChart, crossing_curves, stability_chart
-from .design import PinRanking, PinSelection, evaluate_pins, rank_pins, select_pins
+from .design import PinRanking, PinSelection, evaluate_pin_sets, evaluate_pins, rank_pins, select_pins
 from .graphs import connected_gnp, pin_every, pin_random, read_edgelist
 from . import boundaries, charts, design, graphs, margins, paper, parallel, plotting, reproduce, sensitivity, sweeps
 
@@ -56,7 +56,7 @@ __all__ = [
     "Trajectory", "LyapunovEstimate", "simulate", "lyapunov_exponent", "default_dt",
     "delay_margin", "Crossing", "DelayMargin", "stability_boundary", "StabilityBoundary", "root_sensitivity",
     "crossing_curves", "stability_chart", "CrossingCurve", "CrossingCurves", "StabilityChart",
-    "rank_pins", "select_pins", "evaluate_pins", "PinRanking", "PinSelection",
+    "rank_pins", "select_pins", "evaluate_pins", "evaluate_pin_sets", "PinRanking", "PinSelection",
     "connected_gnp", "pin_every", "pin_random", "read_edgelist",
     "PinsymError", "ParameterError", "GraphFormatError", "LaplacianError", "PinnedSetError", "HypothesisViolation",
     "AssumptionError", "ConvergenceError", "CertificateTooCostly", "CertificateWarning", "BudgetExceeded",

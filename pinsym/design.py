@@ -8,6 +8,7 @@
                                    objective after each added node, hypothesis (H) first
 :func:`evaluate_pins`              the objective of a given pinned set (baselines: the
                                    ``m`` nodes of largest degree, random sets)
+:func:`evaluate_pin_sets`          the same for many sets, sharing the sweep
 :class:`PinRanking`                the table of :func:`rank_pins`, best first
 :class:`PinSelection`              the result of :func:`select_pins`
 =================================  ==========================================================
@@ -89,7 +90,7 @@ if TYPE_CHECKING:
 
     import networkx as nx
 
-__all__ = ["rank_pins", "select_pins", "evaluate_pins", "PinRanking", "PinSelection", "OBJECTIVES",
+__all__ = ["rank_pins", "select_pins", "evaluate_pins", "evaluate_pin_sets", "PinRanking", "PinSelection", "OBJECTIVES",
            "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS"]
 
 #: The objectives: the exact delay margin in ``tau_p`` and the decay rate ``-Re lam_1``.
@@ -548,6 +549,56 @@ def evaluate_pins(net_or_graph: PinnedNetwork | nx.Graph, pinned: Iterable, *, c
         value = design.value(S)
         cert = design.certify_set(S, value, certify)
     return float(value), bool(cert)
+
+
+def evaluate_pin_sets(net_or_graph: PinnedNetwork | nx.Graph, sets: Iterable[Iterable], *, c: float | None = None,
+                      tau_r: float | None = None, tau_p: float | None = None, objective: str = "delay_margin",
+                      certify: bool = False, weight: str | None = "weight", executor: object = None,
+                      progress: bool = False, max_seconds: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The objective of many pinned sets at once (e.g. the best of 1000 random sets).
+
+    The sets share one frequency grid and one eigen-decomposition (see the module
+    docstring), so each costs a sweep of ``|S| x |S|`` eigenvalue problems, not a
+    :func:`pinsym.delay_margin` from scratch.
+
+    Parameters
+    ----------
+    net_or_graph : PinnedNetwork or networkx graph
+        As in :func:`rank_pins`.
+    sets : iterable of iterables
+        The pinned sets, by node label.
+    c, tau_r, tau_p, objective, weight, executor, progress, max_seconds
+        As in :func:`rank_pins`.
+    certify : bool
+        Certify every value by root counts (default ``False``: two root counts per set).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The values (``0`` for a set violating (H)) and whether each is certified.
+
+    Raises
+    ------
+    ParameterError, PinnedSetError
+        As :func:`evaluate_pins`.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> vals, ok = evaluate_pin_sets(nx.path_graph(5), [[0, 4], [2], [1, 3]], c=2.0)
+    >>> [round(float(v), 9) for v in vals], ok.tolist()
+    ([1.183649841, 2.642177344, 1.954246274], [False, False, False])
+    """
+    objective = _v.choice("objective", objective, OBJECTIVES)
+    net = _network(net_or_graph, c, tau_r, tau_p, weight)
+    idx = [_start_set(net, S) for S in sets]
+    if any(not S for S in idx):
+        raise PinnedSetError("sets: every pinned set needs at least one node")
+    with _run.engine_call("evaluate_pin_sets", net.n, max_seconds=max_seconds):
+        design = _Design(net, objective)
+        vals = design.values(idx, executor, progress)
+        cert = [design.certify_set(S, v, certify) for S, v in zip(idx, vals)]
+    return np.array(vals, dtype=float), np.array(cert, dtype=bool)
 
 
 # =============================================================================== engine
