@@ -1,4 +1,4 @@
-"""Command line: ``pinsym analyze`` (one network), ``pinsym chart`` (its exact stability chart in a
+"""Command line: ``pinsym analyze`` (one network; ``--suggest-pins M``: which nodes to pin), ``pinsym chart`` (its exact stability chart in a
 parameter plane) and ``pinsym reproduce`` (the paper's figures).
 
 Bad arguments give a one-line error on stderr and exit code 2, never a traceback.
@@ -49,6 +49,19 @@ def _build_parser():
     a.add_argument("--certify", action="store_true",
                    help="certify the verdict whatever it costs (by default a count predicted to take more "
                         "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 60 s is not run, and the verdict says so)")
+    a.add_argument("--suggest-pins", type=int, default=None, metavar="M",
+                   help="instead of the roots: choose M pinned nodes (greedy on the exact objective; the nodes of "
+                        "--pinned, if given, are kept and count in M), with the objective after each step and "
+                        "the M nodes of largest degree and random sets beside it")
+    a.add_argument("--objective", choices=("delay_margin", "decay_rate"), default="delay_margin",
+                   help="with --suggest-pins: the exact delay margin in tau_p at the given c, tau_r (default) or "
+                        "the decay rate -Re lambda_1 at the given c, tau_r, tau_p")
+    a.add_argument("--method", choices=("greedy", "exhaustive"), default="greedy",
+                   help="with --suggest-pins: greedy (default) or every set (small graphs)")
+    a.add_argument("--random", type=int, default=None, metavar="N",
+                   help="with --suggest-pins: random sets of M nodes to compare with (default 200 for the delay "
+                        "margin, 50 for the decay rate: one dominant root each); 0 for none")
+    a.add_argument("--seed", type=int, default=0, help="with --suggest-pins: seed of the random sets (default 0)")
     ch = sub.add_parser("chart", help="exact stability chart of one network: crossing curves and regions "
                                       "with their unstable-root counts in a parameter plane")
     _network_arguments(ch, c_required=False)
@@ -82,7 +95,9 @@ def _network_arguments(a, c_required):
                    help="an edge listed twice in an edge-list file (undirected: u v and v u too): add the weights "
                         "(default, as for multigraphs; a note says which) or refuse")
     a.add_argument("--weight", default="weight", help="edge attribute holding weights (default: weight)")
-    a.add_argument("--pinned", required=True, help="comma-separated pinned node labels, e.g. 0,5")
+    a.add_argument("--pinned", required=c_required is not True, default=None,
+                   help="comma-separated pinned node labels, e.g. 0,5" + (" (with --suggest-pins: optional, "
+                                                                       "nodes to keep)" if c_required else ""))
     if c_required:
         a.add_argument("--c", type=float, required=True, help="pinning strength c >= 0")
     else:
@@ -193,6 +208,10 @@ def _analyze(args):
     G, notes = _load_graph(args.graph, args.directed, args.weight, args.delimiter, args.duplicates)
     for note in notes:
         print(f"pinsym: note: {note}", file=sys.stderr)
+    if args.suggest_pins is not None:
+        return _suggest(args, G, notes)
+    if args.pinned is None:
+        raise PinsymError("--pinned: required (unless --suggest-pins M chooses the pinned nodes)")
     pinned = _parse_pinned(args.pinned, G)
     net = PinnedNetwork.from_graph(G, pinned=pinned, c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
                                    weight=args.weight or None)
@@ -282,6 +301,95 @@ def _analyze(args):
     else:
         verdict = f"unstable ({n_rhp} root(s) with Re >= 0, not certified)"
     print("verdict: " + verdict)
+    return 0
+
+
+def _jlabel(u):
+    return u if isinstance(u, (int, str)) and not isinstance(u, bool) else str(u)
+
+
+def _suggest(args, G, notes):
+    """``analyze --suggest-pins M``: the selection, step by step, against degree and random sets."""
+    import numpy as np
+
+    from .design import evaluate_pin_sets, evaluate_pins, select_pins
+    from .model import PinnedNetwork
+
+    m = args.suggest_pins
+    start = _parse_pinned(args.pinned, G) if args.pinned else []
+    net = PinnedNetwork.from_graph(G, pinned=(), c=args.c, tau_r=args.tau_r, tau_p=args.tau_p,
+                                   weight=args.weight or None)
+    n_random = args.random if args.random is not None else (200 if args.objective == "delay_margin" else 50)
+    if n_random < 0:
+        raise PinsymError(f"--random: expected a number of sets >= 0, got {n_random}")
+    progress = sys.stderr.isatty()
+    t0 = time.perf_counter()
+    sel = select_pins(net, m, objective=args.objective, method=args.method, start=start,
+                      max_seconds=args.max_seconds, progress=progress)
+    nodes = list(net.nodes)
+    outdeg = np.asarray(net.A.sum(axis=0)).ravel()
+    top = sorted(range(net.n), key=lambda i: (-outdeg[i], i))[:m]
+    deg_set = [nodes[i] for i in top]
+    deg_value, deg_cert = evaluate_pins(net, deg_set, objective=args.objective)
+    rnd = None
+    if n_random:
+        rng = np.random.default_rng(args.seed)
+        sets = [[nodes[i] for i in sorted(rng.choice(net.n, size=m, replace=False))] for _ in range(n_random)]
+        vals, _ = evaluate_pin_sets(net, sets, objective=args.objective, progress=progress,
+                                    max_seconds=args.max_seconds)
+        b = int(np.argmax(vals))
+        best_value, best_cert = evaluate_pins(net, sets[b], objective=args.objective)
+        rnd = {"sets": n_random, "seed": args.seed, "best": [_jlabel(u) for u in sets[b]], "best_value": best_value,
+               "best_certified": best_cert, "median": float(np.median(vals)),
+               "fraction_below_selection": float(np.mean(vals < sel.value))}
+    elapsed = time.perf_counter() - t0
+    what = ("delay margin in tau_p (exact first crossing)" if args.objective == "delay_margin"
+            else "decay rate -Re lambda_1")
+
+    def jnum(x):
+        return float(x) if np.isfinite(x) else None
+
+    from . import __version__
+
+    if args.json:
+        out = {"pinsym_version": __version__, "graph": args.graph, "n": net.n, "directed": G.is_directed(),
+               "c": net.c, "tau_r": net.tau_r, "tau_p": net.tau_p, "m": m, "objective": args.objective,
+               "method": args.method, "lazy": sel.lazy, "start": [_jlabel(u) for u in start],
+               "selected": [_jlabel(u) for u in sel.nodes],
+               "steps": [{"set": [_jlabel(u) for u in s_], "value": jnum(v), "certified": bool(c_)}
+                         for s_, v, c_ in zip(sel.sets, sel.values, sel.certified)],
+               "swaps": [{"out": _jlabel(a), "in": _jlabel(b), "value": jnum(v)} for a, b, v in sel.swaps],
+               "value": jnum(sel.value), "certified": bool(sel.final_certified), "forced_by_H": sel.forced,
+               "degree": {"set": [_jlabel(u) for u in deg_set], "value": jnum(deg_value), "certified": deg_cert},
+               "random": rnd, "evaluations": sel.evaluations, "notes": notes + list(sel.notes),
+               "seconds": round(elapsed, 3)}
+        if rnd is not None:
+            rnd["best_value"] = jnum(rnd["best_value"])
+        print(json.dumps(out))
+        return 0
+    kind = "directed" if G.is_directed() else "undirected"
+    print(f"network: {args.graph} (n = {net.n}, {kind}), c = {net.c:g}, tau_r = {net.tau_r:g}"
+          + (f", tau_p = {net.tau_p:g}" if args.objective == "decay_rate" else ""))
+    print(f"objective: {what}; method {args.method}" + (" (lazy)" if sel.lazy else ""))
+    print(f"{'step':>4}  {'node':>10}  {'objective':>14}  certified")
+    prev = ()
+    for k, (s_, v, c_) in enumerate(zip(sel.sets, sel.values, sel.certified), 1):
+        added = [u for u in s_ if u not in prev] if args.method == "greedy" else list(s_)
+        prev = s_
+        print(f"{k:>4}  {','.join(map(str, added)):>10}  {v:>14.8g}  {'yes' if c_ else 'no'}")
+    for a, b, v in sel.swaps:
+        print(f"{'swap':>4}  {str(a) + '->' + str(b):>10}  {v:>14.8g}")
+    for note in sel.notes:
+        print(f"note: {note}")
+    print(f"suggested pinned set: {','.join(map(str, sel.nodes))} ({what.split(' (')[0]} {sel.value:.8g}, "
+          f"{'certified' if sel.final_certified else 'not certified'})")
+    print(f"the {m} node(s) of largest degree {','.join(map(str, deg_set))}: {deg_value:.8g}"
+          + ("" if deg_value > 0 else " (hypothesis (H) fails)"))
+    if rnd is not None:
+        print(f"best of {n_random} random sets of {m} (seed {args.seed}) {','.join(map(str, rnd['best']))}: "
+              f"{rnd['best_value']:.8g}; median {rnd['median']:.8g}; "
+              f"{100 * rnd['fraction_below_selection']:.1f} % below the suggested set")
+    print(f"evaluations: {sel.evaluations}; time: {elapsed:.2f} s")
     return 0
 
 

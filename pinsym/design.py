@@ -91,7 +91,7 @@ if TYPE_CHECKING:
     import networkx as nx
 
 __all__ = ["rank_pins", "select_pins", "evaluate_pins", "evaluate_pin_sets", "PinRanking", "PinSelection", "OBJECTIVES",
-           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS"]
+           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS", "SWAP_MAX_PASSES"]
 
 #: The objectives: the exact delay margin in ``tau_p`` and the decay rate ``-Re lam_1``.
 OBJECTIVES = ("delay_margin", "decay_rate")
@@ -99,6 +99,10 @@ OBJECTIVES = ("delay_margin", "decay_rate")
 METHODS = ("greedy", "exhaustive")
 #: Largest number of pinned sets ``method="exhaustive"`` evaluates (it refuses more).
 EXHAUSTIVE_MAX_SETS = 20_000
+#: ``select_pins(swap=None)`` runs the exchange passes when one costs at most this many evaluations.
+SWAP_MAX_EVALUATIONS = 3000
+#: Largest number of exchange passes.
+SWAP_MAX_PASSES = 20
 #: The heuristic columns of :class:`PinRanking` (larger = the heuristic prefers the node).
 HEURISTICS = ("degree", "eigenvector", "pagerank", "psi", "small_c")
 
@@ -264,6 +268,11 @@ class PinSelection:
         unpinned source component of a directed or disconnected graph).
     lazy : bool
         Whether the greedy re-evaluated candidates lazily.
+    swaps : tuple of (removed, added, value)
+        The exchanges of the local search that followed the greedy, each improving the
+        objective (labels and the value after it); ``nodes`` is the set after them.
+    final_certified : bool
+        Whether the value of ``nodes`` is certified.
     evaluations : int
         Objective evaluations (pinned sets whose margin or dominant root was computed).
     c, tau_r, tau_p : float
@@ -284,6 +293,9 @@ class PinSelection:
     c: float
     tau_r: float
     tau_p: float
+    swaps: tuple = ()
+    final_value: float = math.nan
+    final_certified: bool = False
     seconds: float = 0.0
     notes: tuple = ()
 
@@ -291,8 +303,8 @@ class PinSelection:
 
     @property
     def value(self):
-        """The objective of the final set."""
-        return float(self.values[-1])
+        """The objective of the final set ``nodes`` (after the exchanges, if any)."""
+        return float(self.final_value)
 
     def as_dict(self):
         """Plain data for JSON."""
@@ -423,7 +435,8 @@ def rank_pins(net_or_graph: PinnedNetwork | nx.Graph, *, c: float | None = None,
 
 def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | None = None,
                 tau_r: float | None = None, tau_p: float | None = None, objective: str = "delay_margin",
-                method: str = "greedy", lazy: bool = True, start: Iterable = (), certify: bool = True,
+                method: str = "greedy", lazy: bool = True, swap: bool | None = None, start: Iterable = (),
+                certify: bool = True,
                 max_sets: int = EXHAUSTIVE_MAX_SETS, weight: str | None = "weight", executor: object = None,
                 progress: bool = False, max_seconds: float | None = None) -> PinSelection:
     """``m`` pinned nodes that maximise the delay margin or the decay rate.
@@ -441,6 +454,13 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
         size ``1 .. m`` (at most ``max_sets`` sets in all), to measure the greedy's gap.
     lazy : bool
         Greedy only: re-evaluate candidates lazily (see the module docstring).
+    swap : bool, optional
+        Greedy only: after the greedy, exchange a selected node for an unselected one while
+        that improves the objective (the best exchange of each pass; a pass costs
+        ``m (n - m)`` evaluations).  Default: when one pass costs at most
+        :data:`SWAP_MAX_EVALUATIONS` evaluations.  The margin in ``tau_p`` is not
+        submodular in the pinned set -- it usually falls as nodes are added -- and the greedy
+        alone can end below a random set; the exchanges are reported in ``swaps``.
     start : iterable of labels
         Nodes pinned before the selection starts (counted in ``m``).
     certify : bool
@@ -488,24 +508,38 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
             f"pins {len(S)}")
     with _run.engine_call("select_pins", n, max_seconds=max_seconds):
         design = _Design(net, objective)
+        swaps = []
         if method == "greedy":
             sets, values, forced = _greedy(design, S, m, unpinned, lazy, executor, progress)
+            if swap is None:
+                swap = len(sets[-1]) * (n - len(sets[-1])) <= SWAP_MAX_EVALUATIONS
+            final = list(sets[-1])
+            if swap:
+                final, swaps = _exchange(design, final, set(S), executor, progress)
         else:
             max_sets = _v.integer("max_sets", max_sets, minimum=1)
             sets, values, forced = _exhaustive(design, S, m, unpinned, max_sets, executor, progress)
+            final = list(sets[-1])
         cert = np.array([design.certify_set(s, v, certify) if s else False for s, v in zip(sets, values)],
                         dtype=bool)
+        final_value = design.value(final)
+        final_cert = design.certify_set(final, final_value, certify)
         evaluations = design.evaluations
-    final = sets[-1]
     label = lambda s: tuple(net.nodes[i] for i in s)  # noqa: E731
     notes = []
     if forced:
         notes.append(f"the first {forced} node(s) pin the source components of hypothesis (H)")
+    if swaps:
+        notes.append(f"{len(swaps)} exchange(s) after the greedy raised the objective from "
+                     f"{values[-1]:.6g} to {final_value:.6g}")
     return PinSelection(objective=objective, method=method, nodes=label(final), index=tuple(final),
                         sets=tuple(label(s) for s in sets), values=np.array(values, dtype=float),
                         certified=cert, forced=int(forced), lazy=bool(lazy and method == "greedy"),
                         evaluations=int(evaluations), c=float(net.c), tau_r=float(net.tau_r),
-                        tau_p=float(net.tau_p), seconds=time.perf_counter() - t0, notes=tuple(notes))
+                        tau_p=float(net.tau_p),
+                        swaps=tuple((net.nodes[a], net.nodes[b], float(v)) for a, b, v in swaps),
+                        final_value=float(final_value), final_certified=bool(final_cert),
+                        seconds=time.perf_counter() - t0, notes=tuple(notes))
 
 
 def evaluate_pins(net_or_graph: PinnedNetwork | nx.Graph, pinned: Iterable, *, c: float | None = None,
@@ -785,7 +819,7 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
         vals = design.values([S + [j] + others for j in cands], executor, progress)
         j = cands[_argmax(vals)]
         S.append(j)
-        forced += 1
+        forced += len(comp) < net.n
         sets.append(tuple(S))
         values.append(design.value(S))
     stale = None
@@ -823,6 +857,29 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
         if len(S) < m:
             design.set_base(S)
     return sets, values, forced
+
+
+def _exchange(design, S, keep, executor, progress):
+    """Local search after the greedy: the best single exchange (a selected node out, an
+    unselected one in) while it raises the objective; nodes of ``keep`` stay."""
+    n = design.net.n
+    S = list(S)
+    f = design.value(S)
+    swaps = []
+    for _ in range(SWAP_MAX_PASSES):
+        moves = [(a, b) for a in S if a not in keep for b in range(n) if b not in S]
+        if not moves:
+            break
+        trial = [[x for x in S if x != a] + [b] for a, b in moves]
+        vals = design.values(trial, executor, progress)
+        k = _argmax(vals)
+        if not vals[k] > f * (1 + 1e-12) + 1e-300:
+            break
+        a, b = moves[k]
+        S = [x for x in S if x != a] + [b]
+        f = vals[k]
+        swaps.append((a, b, f))
+    return S, swaps
 
 
 def _exhaustive(design, S, m, unpinned, max_sets, executor, progress):
