@@ -99,8 +99,10 @@ OBJECTIVES = ("delay_margin", "decay_rate")
 METHODS = ("greedy", "exhaustive")
 #: Largest number of pinned sets ``method="exhaustive"`` evaluates (it refuses more).
 EXHAUSTIVE_MAX_SETS = 20_000
-#: ``select_pins(swap=None)`` runs the exchange passes when one costs at most this many evaluations.
-SWAP_MAX_EVALUATIONS = 3000
+#: ``select_pins(swap=None)`` runs the exchange passes when one costs at most this many
+#: evaluations (a delay margin from the shared sweep: ~10-40 ms; a decay rate: one certified
+#: dominant root, ~0.05-0.5 s at n = 100).
+SWAP_MAX_EVALUATIONS = {"delay_margin": 3000, "decay_rate": 100}
 #: Largest number of exchange passes.
 SWAP_MAX_PASSES = 20
 #: The heuristic columns of :class:`PinRanking` (larger = the heuristic prefers the node).
@@ -458,7 +460,7 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
         Greedy only: after the greedy, exchange a selected node for an unselected one while
         that improves the objective (the best exchange of each pass; a pass costs
         ``m (n - m)`` evaluations).  Default: when one pass costs at most
-        :data:`SWAP_MAX_EVALUATIONS` evaluations.  The margin in ``tau_p`` is not
+        :data:`SWAP_MAX_EVALUATIONS` ``[objective]`` evaluations.  The margin in ``tau_p`` is not
         submodular in the pinned set -- it usually falls as nodes are added -- and the greedy
         alone can end below a random set; the exchanges are reported in ``swaps``.
     start : iterable of labels
@@ -512,7 +514,7 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
         if method == "greedy":
             sets, values, forced = _greedy(design, S, m, unpinned, lazy, executor, progress)
             if swap is None:
-                swap = len(sets[-1]) * (n - len(sets[-1])) <= SWAP_MAX_EVALUATIONS
+                swap = len(sets[-1]) * (n - len(sets[-1])) <= SWAP_MAX_EVALUATIONS[objective]
             final = list(sets[-1])
             if swap:
                 final, swaps = _exchange(design, final, set(S), executor, progress)
