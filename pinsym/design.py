@@ -91,7 +91,7 @@ if TYPE_CHECKING:
     import networkx as nx
 
 __all__ = ["rank_pins", "select_pins", "evaluate_pins", "evaluate_pin_sets", "PinRanking", "PinSelection", "OBJECTIVES",
-           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS", "SWAP_MAX_PASSES"]
+           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS"]
 
 #: The objectives: the exact delay margin in ``tau_p`` and the decay rate ``-Re lam_1``.
 OBJECTIVES = ("delay_margin", "decay_rate")
@@ -99,12 +99,10 @@ OBJECTIVES = ("delay_margin", "decay_rate")
 METHODS = ("greedy", "exhaustive")
 #: Largest number of pinned sets ``method="exhaustive"`` evaluates (it refuses more).
 EXHAUSTIVE_MAX_SETS = 20_000
-#: ``select_pins(swap=None)`` runs the exchange passes when one costs at most this many
-#: evaluations (a delay margin from the shared sweep: ~10-40 ms; a decay rate: one certified
-#: dominant root, ~0.05-0.5 s at n = 100).
-SWAP_MAX_EVALUATIONS = {"delay_margin": 3000, "decay_rate": 100}
-#: Largest number of exchange passes.
-SWAP_MAX_PASSES = 20
+#: The evaluations the exchanges of ``select_pins(swap=None)`` may spend, by objective (a delay
+#: margin from the shared sweep: ~10-40 ms; a decay rate: one certified dominant root,
+#: ~0.05-0.5 s at n = 100).
+SWAP_MAX_EVALUATIONS = {"delay_margin": 600, "decay_rate": 60}
 #: The heuristic columns of :class:`PinRanking` (larger = the heuristic prefers the node).
 HEURISTICS = ("degree", "eigenvector", "pagerank", "psi", "small_c")
 
@@ -228,16 +226,8 @@ class PinRanking:
         return "\n".join(lines)
 
     def as_dict(self):
-        """Plain data (lists, floats, strings) for JSON."""
-        out = {}
-        for f in self.__dataclass_fields__:
-            v = getattr(self, f)
-            if isinstance(v, np.ndarray):
-                v = [None if (isinstance(x, float) and not math.isfinite(x)) else x for x in v.tolist()]
-            elif isinstance(v, tuple):
-                v = [x if isinstance(x, (int, float, str, bool)) or x is None else str(x) for x in v]
-            out[f] = v
-        return out
+        """Plain data (lists, floats, strings; ``None`` for ``nan`` and ``inf``) for JSON."""
+        return {f: _plain(getattr(self, f)) for f in self.__dataclass_fields__}
 
     def plot(self, **kwargs):
         """:func:`pinsym.plotting.pin_ranking` of this ranking."""
@@ -309,18 +299,23 @@ class PinSelection:
         return float(self.final_value)
 
     def as_dict(self):
-        """Plain data for JSON."""
-        out = {}
-        for f in self.__dataclass_fields__:
-            v = getattr(self, f)
-            if isinstance(v, np.ndarray):
-                v = [None if (isinstance(x, float) and not math.isfinite(x)) else x for x in v.tolist()]
-            elif f == "sets":
-                v = [list(s) for s in v]
-            elif isinstance(v, tuple):
-                v = list(v)
-            out[f] = v
-        return out
+        """Plain data (lists, floats, strings; ``None`` for ``nan`` and ``inf``) for JSON."""
+        return {f: _plain(getattr(self, f)) for f in self.__dataclass_fields__}
+
+
+def _plain(v):
+    """A field of a result as JSON-ready data."""
+    if isinstance(v, np.ndarray):
+        return [_plain(x) for x in v.tolist()]
+    if isinstance(v, (tuple, list)):
+        return [_plain(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return v
+    if isinstance(v, np.generic):
+        return _plain(v.item())
+    return str(v)
 
 
 # =============================================================================== API
@@ -457,12 +452,16 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
     lazy : bool
         Greedy only: re-evaluate candidates lazily (see the module docstring).
     swap : bool, optional
-        Greedy only: after the greedy, exchange a selected node for an unselected one while
-        that improves the objective (the best exchange of each pass; a pass costs
-        ``m (n - m)`` evaluations).  Default: when one pass costs at most
-        :data:`SWAP_MAX_EVALUATIONS` ``[objective]`` evaluations.  The margin in ``tau_p`` is not
-        submodular in the pinned set -- it usually falls as nodes are added -- and the greedy
-        alone can end below a random set; the exchanges are reported in ``swaps``.
+        Greedy only: after the greedy, exchange a selected node for an unselected one as
+        soon as that improves the objective (the candidates in the order of their single-pin
+        objective), starting from the better of the greedy's set and the ``m`` best single
+        pins.  ``True``: until a local optimum (no exchange improves; a pass costs up to
+        ``m (n - m)`` evaluations); ``None`` (default): the same within
+        :data:`SWAP_MAX_EVALUATIONS` ``[objective]`` evaluations (a note says when they ran
+        out); ``False``: the greedy's set as it is.  The margin in ``tau_p`` is not submodular in the pinned set
+        -- it usually falls as nodes are added -- and the greedy alone can end far below the
+        ``m`` nodes of largest degree (``benchmarks/bench_design.py``); the exchanges are
+        reported in ``swaps``.
     start : iterable of labels
         Nodes pinned before the selection starts (counted in ``m``).
     certify : bool
@@ -508,16 +507,25 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
             f"m: {m} pinned nodes cannot satisfy hypothesis (H): the graph has {len(unpinned)} source "
             f"component(s) without a pinned node (the first: {_labels(net, unpinned[0])[:5]}) and start "
             f"pins {len(S)}")
+    notes = []
     with _run.engine_call("select_pins", n, max_seconds=max_seconds):
         design = _Design(net, objective)
         swaps = []
         if method == "greedy":
             sets, values, forced = _greedy(design, S, m, unpinned, lazy, executor, progress)
-            if swap is None:
-                swap = len(sets[-1]) * (n - len(sets[-1])) <= SWAP_MAX_EVALUATIONS[objective]
             final = list(sets[-1])
-            if swap:
-                final, swaps = _exchange(design, final, set(S), executor, progress)
+            top = _best_singles(design, S, m, unpinned) if swap is not False else None
+            if top is not None and design.value(top) > design.value(final):
+                final = top
+                notes.append(f"the {m} best single pins ({design.value(top):.6g}) beat the greedy's set "
+                             f"({values[-1]:.6g}); the exchanges start from them")
+            if swap is not False:
+                final, swaps, local = _exchange(design, final, set(S), swap, SWAP_MAX_EVALUATIONS[objective],
+                                                executor, progress)
+                if not local:
+                    notes.append(f"the exchanges stopped after SWAP_MAX_EVALUATIONS = "
+                                 f"{SWAP_MAX_EVALUATIONS[objective]} evaluations, before a local optimum "
+                                 "(swap=True runs them to one)")
         else:
             max_sets = _v.integer("max_sets", max_sets, minimum=1)
             sets, values, forced = _exhaustive(design, S, m, unpinned, max_sets, executor, progress)
@@ -528,9 +536,8 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
         final_cert = design.certify_set(final, final_value, certify)
         evaluations = design.evaluations
     label = lambda s: tuple(net.nodes[i] for i in s)  # noqa: E731
-    notes = []
     if forced:
-        notes.append(f"the first {forced} node(s) pin the source components of hypothesis (H)")
+        notes.insert(0, f"the first {forced} node(s) pin the source components of hypothesis (H)")
     if swaps:
         notes.append(f"{len(swaps)} exchange(s) after the greedy raised the objective from "
                      f"{values[-1]:.6g} to {final_value:.6g}")
@@ -861,27 +868,58 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
     return sets, values, forced
 
 
-def _exchange(design, S, keep, executor, progress):
-    """Local search after the greedy: the best single exchange (a selected node out, an
-    unselected one in) while it raises the objective; nodes of ``keep`` stay."""
+def _best_singles(design, S, m, unpinned):
+    """``S`` completed by the nodes of largest single-pin objective (``None`` if that set
+    violates (H)): a second starting point beside the greedy's set."""
     n = design.net.n
+    single = design.values([[j] for j in range(n)], None, False)
+    order = sorted((j for j in range(n) if j not in S), key=lambda j: (-single[j], j))
+    top = list(S) + order[:m - len(S)]
+    if not design._feasible(top):
+        return None
+    return top
+
+
+def _exchange(design, S, keep, swap, budget, executor, progress):
+    """Local search from ``S``: exchange a selected node ``a`` (not in ``keep``) for an
+    unselected ``b`` as soon as that raises the objective (first improvement), the nodes
+    ``b`` tried in the order of their single-pin objective, until a whole pass improves
+    nothing (a local optimum) or, with ``swap=None``, ``budget`` evaluations are spent.
+    The trial sets ``S - a + b`` are bordered from the block of ``S - a``.  Returns the set,
+    the exchanges and whether it is a local optimum."""
+    n = design.net.n
+    single = design.values([[j] for j in range(n)], None, False)
+    order = sorted(range(n), key=lambda j: (-single[j], j))
     S = list(S)
     f = design.value(S)
-    swaps = []
-    for _ in range(SWAP_MAX_PASSES):
-        moves = [(a, b) for a in S if a not in keep for b in range(n) if b not in S]
-        if not moves:
-            break
-        trial = [[x for x in S if x != a] + [b] for a, b in moves]
-        vals = design.values(trial, executor, progress)
-        k = _argmax(vals)
-        if not vals[k] > f * (1 + 1e-12) + 1e-300:
-            break
-        a, b = moves[k]
-        S = [x for x in S if x != a] + [b]
-        f = vals[k]
-        swaps.append((a, b, f))
-    return S, swaps
+    swaps, spent = [], 0
+    limit = math.inf if swap else budget
+    chunk = 16
+    while True:
+        improved = False
+        for a in sorted((x for x in S if x not in keep), key=lambda x: (single[x], x)):
+            rest = [x for x in S if x != a]
+            cands = [b for b in order if b not in S]
+            design.set_base(rest)
+            for k in range(0, len(cands), chunk):
+                if spent >= limit:
+                    design.base = None
+                    return S, swaps, False
+                part = cands[k:k + chunk]
+                vals = design.values([rest + [b] for b in part], executor, progress)
+                spent += len(part)
+                best = _argmax(vals)
+                if vals[best] > f * (1 + 1e-12) + 1e-300:
+                    f, b = vals[best], part[best]
+                    S = rest + [b]
+                    swaps.append((a, b, f))
+                    improved = True
+                    break
+            if improved:
+                break
+        if not improved:
+            design.base = None
+            return S, swaps, True
 
 
 def _exhaustive(design, S, m, unpinned, max_sets, executor, progress):
