@@ -224,8 +224,8 @@ class Modes:
         m = len(S)
         out = np.empty((R.shape[0], m + 1, m + 1), dtype=complex)
         out[:, :m, :m] = GSS
-        out[:, :m, m] = (R * self.Vi[:, j][None, :]) @ self.V[S, :].T
-        out[:, m, :m] = (R * self.V[j, :][None, :]) @ self.Vi[:, S]
+        out[:, :m, m] = R @ (self.Vi[:, j][:, None] * self.V[S, :].T)
+        out[:, m, :m] = R @ (self.V[j, :][:, None] * self.Vi[:, S])
         out[:, m, m] = gjj
         return out
 

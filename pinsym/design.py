@@ -102,7 +102,13 @@ EXHAUSTIVE_MAX_SETS = 20_000
 #: The evaluations the exchanges of ``select_pins(swap=None)`` may spend, by objective (a delay
 #: margin from the shared sweep: ~10-40 ms; a decay rate: one certified dominant root,
 #: ~0.05-0.5 s at n = 100).
-SWAP_MAX_EVALUATIONS = {"delay_margin": 600, "decay_rate": 60}
+SWAP_MAX_EVALUATIONS = {"delay_margin": 300, "decay_rate": 40}
+#: A pinned set's sweep first takes every ``COARSE``-th frequency of the grid ...
+COARSE = 4
+#: ... and then every frequency of the coarse intervals where ``c |g| - 1`` changes sign or
+#: comes within ``max(NEAR, 2 x its change over the interval)`` of 0 for a modulus ``|g|``
+#: (the moduli are smooth in ``log w``: a coarse step is a factor 1.06 in ``w``).
+NEAR = 0.1
 #: The heuristic columns of :class:`PinRanking` (larger = the heuristic prefers the node).
 HEURISTICS = ("degree", "eigenvector", "pagerank", "psi", "small_c")
 
@@ -686,36 +692,59 @@ class _Design:
             self._diag = self.modes.diagonal(self.ws) if self.modes is not None else self._diagonal(self.ws)
         return self._diag
 
-    def block(self, S):
-        """``[M(w)^{-1}]_SS`` on the grid, ``S`` in the given order: bordered from the current
-        base set when ``S`` is the base plus one node (the greedy's candidates)."""
+    def block(self, S, rows=None):
+        """``[M(w)^{-1}]_SS`` on the grid (or on its points ``rows``), ``S`` in the given
+        order: bordered from the current base set when ``S`` is the base plus one node (the
+        greedy's and the exchanges' candidates)."""
         S = list(S)
+        rows = np.arange(len(self.ws)) if rows is None else np.asarray(rows)
+        ws = self.ws[rows]
         if self.modes is None:
             red = _Reduced(self.kit, "tau_p", S)
-            _run.tick(len(self.ws))
-            return np.array([red.matrix(w) for w in self.ws])
+            _run.tick(len(ws))
+            return np.array([red.matrix(w) for w in ws])
         if self.base is not None and len(S) == len(self.base[0]) + 1 and S[:-1] == list(self.base[0]):
             if self._res is None:
                 self._res = self.modes.resolvent(self.ws)
             j = S[-1]
-            return self.modes.bordered(self._res, self.base[0], self.base[1], j, self.diagonal()[:, j])
+            return self.modes.bordered(self._res[rows], self.base[0], self.base[1][rows], j,
+                                       self.diagonal()[rows, j])
         if len(S) == 1 and self._diag is not None:
-            return self._diag[:, S[0]][:, None, None]
-        return self.modes.block(self.ws, S)
+            return self._diag[rows, S[0]][:, None, None]
+        return self.modes.block(ws, S)
 
     def set_base(self, S):
         """Make ``S`` (in this order) the set whose block the next candidates border."""
         self.base = (tuple(S), self.block(S)) if self.modes is not None else None
 
     def _margin(self, S):
-        G = self.block(S)
+        """The first crossing of ``S``: the sorted moduli of ``c G_S`` on every
+        :data:`COARSE`-th point of the grid, then on every point of the coarse intervals where
+        a modulus comes near ``1 / c`` (see :data:`NEAR`), then Brent on each sign change."""
         self.evaluations += 1
-        if len(S) == 1:
-            mods = np.abs(G[:, :, 0])
-        else:
-            mods = -np.sort(-np.abs(np.linalg.eigvals(G)), axis=1)
+        nw = len(self.ws)
+        coarse = np.unique(np.append(np.arange(0, nw, COARSE), nw - 1))
+        mc = self._moduli(S, coarse)
+        f = self.net.c * mc - 1
+        near = (np.sign(f[1:]) != np.sign(f[:-1])) | (np.minimum(abs(f[1:]), abs(f[:-1]))
+                                                      < np.maximum(NEAR, 2 * abs(f[1:] - f[:-1])))
+        near = near.any(axis=1)
+        fine = [np.arange(coarse[i] + 1, coarse[i + 1]) for i in np.flatnonzero(near)]
+        fine = np.concatenate(fine) if fine else np.zeros(0, dtype=int)
+        rows = np.concatenate([coarse, fine])
+        mods = np.concatenate([mc, self._moduli(S, fine)]) if fine.size else mc
+        order = np.argsort(rows)
         red = _Reduced(self.kit, "tau_p", S, self.modes)
-        return self._first(tuple(sorted(S)), red.crossings(self.ws, mods, first=True, vectors=False))
+        found = red.crossings(self.ws[rows[order]], mods[order], first=True, vectors=False)
+        return self._first(tuple(sorted(S)), found)
+
+    def _moduli(self, S, rows):
+        if len(rows) == 0:
+            return np.zeros((0, len(S)))
+        G = self.block(S, rows)
+        if len(S) == 1:
+            return np.abs(G[:, :, 0])
+        return -np.sort(-np.abs(np.linalg.eigvals(G)), axis=1)
 
     def _first(self, key, found):
         if not found:
