@@ -1141,7 +1141,7 @@ def _tau_p_M(net, nodes, bounds):
     from .criteria import single_pin_delay_bounds
 
     try:
-        res = single_pin_delay_bounds(net, nodes)
+        res = single_pin_delay_bounds(net, nodes, dps=None)
     except AssumptionError as exc:
         return out, [f"tau_p_M not computed: {exc}"]
     for i, b in zip(nodes, res):

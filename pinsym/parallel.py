@@ -48,11 +48,14 @@ __all__ = ["POOL_STARTUP_SECONDS", "map_tasks", "memoised_map", "progress_map"]
 
 #: What a process pool costs before it computes anything, in seconds: spawning the workers,
 #: importing pinsym in them (numpy, scipy, sympy, mpmath, networkx) and the first-call set-up
-#: of the engine there.  Measured 3-4 s on the 2-core machine the notebooks are timed on
-#: (Section V sweeps at n = 100: 2.2 s serial, 4.0 s on a fresh 2-worker pool).  With ``w``
-#: workers a pool saves ``(1 - 1/w)`` of the work, so ``executor=None`` starts one only when
-#: the remaining work, estimated from the first task, exceeds ``w / (w - 1)`` times this.
-POOL_STARTUP_SECONDS = 3.0
+#: of the engine there.  Measured on the 2-core machine the notebooks are timed on: a pool of 2
+#: spawned workers mapping ``abs`` takes 3.0 s; the 100 root-count certificates of
+#: ``rank_pins`` on the paper's network take 5.8 s serial and 10.4 s on a fresh 2-worker pool
+#: (``benchmarks/bench_design.py``), i.e. about 7 s of start-up for real engine tasks.  With
+#: ``w`` workers a pool saves ``(1 - 1/w)`` of the work, so ``executor=None`` starts one only
+#: when the remaining work, estimated from the fastest task so far, exceeds ``w / (w - 1)``
+#: times this.
+POOL_STARTUP_SECONDS = 6.0
 
 
 def map_tasks(fn, tasks, executor=None):

@@ -105,10 +105,13 @@ def test_single_pin_delay_bounds_equal_the_one_node_function():
     G = nx.karate_club_graph()
     net = ps.PinnedNetwork.from_graph(G, c=3.0, weight=None)
     many = single_pin_delay_bounds(net, dps=20)
+    fast = single_pin_delay_bounds(net, dps=None)          # double precision throughout
     for q in (0, 11, 33):
         one = ps.single_pin_delay_bound(net.replace(pinned=[q]), dps=20)
-        assert _close(float(many[q].tau_p), float(one.tau_p), 1e-12)
-        assert _close(float(many[q].omega), float(one.omega), 1e-12)
+        for b in (many[q], fast[q]):
+            assert _close(float(b.tau_p), float(one.tau_p), 1e-12)
+            assert _close(float(b.omega), float(one.omega), 1e-12)
+    assert isinstance(fast[0].tau_p, float) and fast[0].unique_root_proved
     with pytest.raises(ps.AssumptionError, match="tau_r = 0"):
         single_pin_delay_bounds(net.replace(tau_r=0.1))
     with pytest.raises(ps.PinnedSetError, match="nodes"):

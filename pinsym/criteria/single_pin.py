@@ -332,7 +332,7 @@ def single_pin_delay_bound(net: PinnedNetwork, dps: int = 30, reading: str = "de
     return _single_pin_solve(prep, net.c, dps, net.pinned[0], reading)
 
 
-def single_pin_delay_bounds(net: PinnedNetwork, nodes: Iterable[int] | None = None, dps: int = 15,
+def single_pin_delay_bounds(net: PinnedNetwork, nodes: Iterable[int] | None = None, dps: int | None = 15,
                             reading: str = "derived") -> list[SinglePinBound]:
     """:func:`single_pin_delay_bound` for each of ``nodes`` as the single pinned node.
 
@@ -349,8 +349,10 @@ def single_pin_delay_bounds(net: PinnedNetwork, nodes: Iterable[int] | None = No
         As in :func:`single_pin_delay_bound`, except that its pinned set is not used.
     nodes : iterable of int, optional
         Node indices (default: every node).
-    dps : int
-        Digits of the secular-equation solve (default 15).
+    dps : int or None
+        Digits of the secular-equation solve (default 15).  ``None``: double precision
+        throughout (the fields are floats, not ``mpf``), for nodes whose ``gammas`` are all
+        ``>= 0`` (undirected graphs); the others are solved at 15 digits.
     reading : {"derived", "printed"}
 
     Returns
@@ -379,15 +381,59 @@ def single_pin_delay_bounds(net: PinnedNetwork, nodes: Iterable[int] | None = No
             raise PinnedSetError(f"nodes: {q} is not a node index in 0..{net.n - 1}")
     _check_single_pin(net.replace(pinned=[nodes[0]]))
     _v.choice("reading", reading, ("derived", "printed"))
-    dps = _v.dps(dps, default=15)
+    fast = dps is None
+    dps = 15 if fast else _v.dps(dps, default=15)
     L = dense_L(net)
     eigen = _eigen(L)
     out = []
     for q in nodes:
+        if fast:
+            b = _float_bound(*_node_weights(eigen, q, reading, L), net.c, q, reading)
+            if b is not None:
+                out.append(b)
+                continue
         modes = _group_modes(*_node_weights(eigen, q, reading, L))
         prep = _single_pin_prepare(modes, dps, exact=False)
         out.append(_single_pin_solve(prep, net.c, dps, q, reading, guess=_float_secular_root(prep, net.c)))
     return out
+
+
+def _float_bound(th, wt, c, q, reading):
+    """:class:`SinglePinBound` in double precision when every ``gamma >= 0`` (else ``None``):
+    the same steps as :func:`_single_pin_solve` -- modes grouped, (eqnx3)'s unique root, (TT)."""
+    th, wt = np.asarray(th, dtype=float), np.asarray(wt, dtype=float)
+    scale = max(1.0, float(np.abs(th).max()))
+    order = np.argsort(th)
+    th, wt = th[order], wt[order]
+    brk = np.flatnonzero(np.diff(th) > GROUP_RTOL * scale) + 1
+    starts = np.concatenate([[0], brk])
+    thk = np.add.reduceat(th, starts) / np.diff(np.append(starts, th.size))
+    Wk = np.add.reduceat(wt, starts)
+    if abs(thk[0]) > 1e-8 * scale:
+        raise PinsymError(f"L: expected a zero eigenvalue, the smallest is {float(thk[0])!r}")
+    thk[0] = 0.0
+    keep = np.concatenate([[True], np.abs(Wk[1:]) > WEIGHT_ATOL])
+    thk, Wk = thk[keep], Wk[keep]
+    with np.errstate(divide="ignore"):
+        C = 1.0 / (thk[:, None] + thk[None, :])
+    gam = np.concatenate([[Wk[0] ** 2], 2 * thk[1:] * Wk[1:] * (C[1:, :] @ Wk)])
+    if (gam < 0).any():
+        return None
+    z = _float_secular_root((None, None, gam, thk ** 2), c)
+    if z is None:
+        return None
+    wz = math.sqrt(z)
+    S = np.sum(Wk / (1j * wz + thk))
+    a, b = c * S.real, -c * S.imag
+    ph = math.atan2(b, -a)
+    if ph <= 0:
+        ph += 2 * math.pi
+    tau = ph / wz
+    paper = math.acos(max(-1.0, min(1.0, -a))) / wz
+    return SinglePinBound(tau_p=tau, omega=wz, Z=(z,), taus=(tau,), tau_p_paper=paper,
+                          max_z_is_min=bool(abs(paper - tau) <= 1e-8 * abs(tau)), unique_root_proved=True,
+                          thetas=tuple(thk.tolist()), weights=tuple(Wk.tolist()), gammas=tuple(gam.tolist()),
+                          pinned=int(q), c=float(c), reading=reading, dps=None)
 
 
 def _float_secular_root(prep, c):
