@@ -91,7 +91,7 @@ if TYPE_CHECKING:
     import networkx as nx
 
 __all__ = ["rank_pins", "select_pins", "evaluate_pins", "evaluate_pin_sets", "PinRanking", "PinSelection", "OBJECTIVES",
-           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS"]
+           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS", "LAZY_ABOVE"]
 
 #: The objectives: the exact delay margin in ``tau_p`` and the decay rate ``-Re lam_1``.
 OBJECTIVES = ("delay_margin", "decay_rate")
@@ -99,6 +99,8 @@ OBJECTIVES = ("delay_margin", "decay_rate")
 METHODS = ("greedy", "exhaustive")
 #: Largest number of pinned sets ``method="exhaustive"`` evaluates (it refuses more).
 EXHAUSTIVE_MAX_SETS = 20_000
+#: ``select_pins(lazy=None)`` is the full greedy up to this many evaluations (``n m``), by objective.
+LAZY_ABOVE = {"delay_margin": 5000, "decay_rate": 500}
 #: The evaluations the exchanges of ``select_pins(swap=None)`` may spend, by objective (a delay
 #: margin from the shared sweep: ~10-40 ms; a decay rate: one certified dominant root,
 #: ~0.05-0.5 s at n = 100).
@@ -195,17 +197,25 @@ class PinRanking:
         return out
 
     def order_by(self, column):
-        """Node labels ordered by a heuristic column, largest first (ties: best score)."""
+        """Node labels ordered by a heuristic column, largest first (ties in node order)."""
         col = _v.choice("column", column, HEURISTICS + ("tau_p_M", "tau_p_star", "score"))
         vals = np.asarray(getattr(self, col), dtype=float)
-        keyed = sorted(range(len(self)), key=lambda i: (-(vals[i] if np.isfinite(vals[i]) else -np.inf), i))
+        keyed = sorted(range(len(self)), key=lambda i: (-(vals[i] if np.isfinite(vals[i]) else -np.inf),
+                                                        self.index[i]))
         return tuple(self.node[i] for i in keyed)
 
     def regret(self, column):
-        """``score(best) - score(the node the heuristic ``column`` ranks first)``: what
-        pinning by that rule loses (``0`` when the rule finds the best node)."""
-        first = self.order_by(column)[0]
-        return float(self.score[0] - self.score[self.node.index(first)])
+        """``score(best) - score of the node the heuristic ``column`` ranks first``: what
+        pinning by that rule loses (``0`` when it finds the best node).  Where the rule ties
+        several nodes for first (``tau_p_star``: every node of the smallest degree), their
+        mean score."""
+        col = _v.choice("column", column, HEURISTICS + ("tau_p_M", "tau_p_star"))
+        vals = np.asarray(getattr(self, col), dtype=float)
+        fin = np.isfinite(vals)
+        if not fin.any():
+            return math.nan
+        top = fin & (vals == vals[fin].max())
+        return float(self.score[0] - np.mean(self.score[top]))
 
     def spearman(self, column):
         """Spearman's rank correlation between the score and a heuristic column."""
@@ -347,8 +357,9 @@ def rank_pins(net_or_graph: PinnedNetwork | nx.Graph, *, c: float | None = None,
         it does not apply to ``"decay_rate"``, whose dominant roots are certified when the
         engine can.
     bounds : bool
-        Compute the ``tau_p_M`` column (Proposition single_pin_thm1, one multiprecision
-        secular solve per node); ``tau_p_star`` is always computed.
+        Compute the column ``tau_p_M`` (Proposition single_pin_thm1, one eigen-decomposition
+        for all nodes).  ``tau_p_star`` (Proposition 1) is always there; its first use in a
+        process derives ``H`` in SymPy (about 2 s).
     weight : str or None
         Edge attribute of a graph's weights.
     executor : Executor, "serial", "processes" or None
@@ -438,7 +449,7 @@ def rank_pins(net_or_graph: PinnedNetwork | nx.Graph, *, c: float | None = None,
 
 def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | None = None,
                 tau_r: float | None = None, tau_p: float | None = None, objective: str = "delay_margin",
-                method: str = "greedy", lazy: bool = True, swap: bool | None = None, start: Iterable = (),
+                method: str = "greedy", lazy: bool | None = None, swap: bool | None = None, start: Iterable = (),
                 certify: bool = True,
                 max_sets: int = EXHAUSTIVE_MAX_SETS, weight: str | None = "weight", executor: object = None,
                 progress: bool = False, max_seconds: float | None = None) -> PinSelection:
@@ -455,8 +466,12 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
     method : {"greedy", "exhaustive"}
         ``"greedy"``: add the best node one at a time.  ``"exhaustive"``: every set of each
         size ``1 .. m`` (at most ``max_sets`` sets in all), to measure the greedy's gap.
-    lazy : bool
-        Greedy only: re-evaluate candidates lazily (see the module docstring).
+    lazy : bool, optional
+        Greedy only: re-evaluate candidates lazily (see the module docstring).  Default:
+        every candidate at every step (the full greedy) while that costs at most
+        :data:`LAZY_ABOVE` ``[objective]`` evaluations in all (``n m``), lazily above.  The
+        lazy greedy equals the full one only when gains do not grow as the set grows; on the
+        karate club at ``c = 1.5`` it ends at half the full greedy's margin for ``m = 4, 5``.
     swap : bool, optional
         Greedy only: after the greedy, exchange a selected node for an unselected one as
         soon as that improves the objective (the candidates in the order of their single-pin
@@ -518,6 +533,8 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
         design = _Design(net, objective)
         swaps = []
         if method == "greedy":
+            if lazy is None:
+                lazy = n * m > LAZY_ABOVE[objective]
             sets, values, forced = _greedy(design, S, m, unpinned, lazy, executor, progress)
             final = list(sets[-1])
             top = _best_singles(design, S, m, unpinned) if swap is not False else None

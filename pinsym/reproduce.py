@@ -113,7 +113,7 @@ MISSING = "\u2014"
 #: runs and nbval collects (``notebooks/conftest.py``); only these write into ``figures/``.
 CANONICAL = ("01-gershgorin-delay-bound", "02-single-node-pinning", "03-lambert-w-homogeneous",
              "04-small-pinning-strength", "05-large-pinning-strength", "06-exact-stability-charts",
-             "07-claims-audit")
+             "07-claims-audit", "08-choosing-pinned-nodes")
 
 #: The notebook whose record is the audit of the paper's claims: printed as its own table
 #: (:func:`audit_table`), not in the quantity table of :func:`summary_rows`.
@@ -166,6 +166,11 @@ CANONICAL_PARAMETERS = {
         "RESOLUTION": (100, 75), "MIN_CELLS": 60, "BOUND_POINTS": 16,
     },
     "07-claims-audit": {"ENSEMBLE_SIZE": 12, "SEED": 0},
+    "08-choosing-pinned-nodes": {
+        "N": 100, "P_EDGE": 0.03, "GRAPH_SEED": 0, "C_PAPER": 4.0, "KARATE_WEIGHTED": False, "C_KARATE": 1.5,
+        "TOP": 5, "REGRET_C": [0.5, 1.0, 2.0, 4.0, 8.0], "M_MAX": 5, "EXHAUSTIVE_MAX": 2, "N_RANDOM": 100,
+        "SEED": 0, "SMALL_C": {"c": 0.05, "tau_r": 0.1, "tau_p": 0.1},
+    },
 }
 
 #: The mark of :data:`pinsym.paper.REPRODUCED` for a number of the paper's own random network.

@@ -26,6 +26,9 @@ they are kept to compare orders of magnitude, never as exact references.
                                      directed weighted network (notebook 06)
 :mod:`pinsym.paper.audit`            the audit of the paper's claims, one computed verdict per
                                      checkable statement (notebook 07)
+:mod:`pinsym.paper.design`           which nodes to pin: exact single-pin rankings against the
+                                     rules of thumb, greedy against exhaustive, degree and random
+                                     sets, Prop. 4's small-c choice (notebook 08)
 ===================================  =======================================================
 
 This layer sits on top of the library: it imports pinsym's engine, the library never imports
@@ -43,7 +46,7 @@ __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "
            "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED", "network", "edge_probability",
            "SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
            "loglog_slope", "degree_l_network", "MarginRow", "gershgorin_margin_table", "LambertComparison",
-           "lambert_engine_comparison", "charts", "audit"]
+           "lambert_engine_comparison", "charts", "audit", "design"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
 #: The paper does not give its instance; pinsym's is :func:`network`, the first connected draw
@@ -125,3 +128,4 @@ from .tables import (LambertComparison, MarginRow, degree_l_network, gershgorin_
                      lambert_engine_comparison)
 from . import charts  # noqa: E402  (the bounds over the exact charts of notebook 06)
 from . import audit  # noqa: E402  (the audit of the claims, on top of the above)
+from . import design  # noqa: E402  (the choice of the pinned nodes, notebook 08)
