@@ -27,6 +27,11 @@ SWEEP_PER_PERIOD = 24
 CERTIFY_GAPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
 #: Default largest accepted relative half-width of the certified bracket.
 SWEEP_RTOL = 1e-3
+#: ``|scale * modulus - 1| <= ON_CIRCLE (1 + scale * largest modulus)``: a grid point on the
+#: circle to rounding (an eigenvalue of the reduced matrix is accurate to about ``eps`` times its
+#: norm); a sign change between two such points is taken as it is, not refined -- a modulus that
+#: stays on ``1 / c`` over a band (two pins joined by a bridge at ``c = 2 / R``) gives hundreds.
+ON_CIRCLE = 1e-13
 #: Largest network whose transfer matrix :class:`Modes` takes from an eigen-decomposition.
 MODES_MAX_N = 4000
 #: Largest condition number of the eigenvector matrix :class:`Modes` accepts.
@@ -157,6 +162,13 @@ class _Reduced:
             f = s * mods[:, j] - 1
             g = lambda x: s * self.moduli(x)[j] - 1  # noqa: E731
             for i in np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1])):
+                tol = ON_CIRCLE * (1.0 + s * max(mods[i, 0], mods[i + 1, 0]))
+                if max(abs(f[i]), abs(f[i + 1])) <= tol:
+                    # the modulus is 1 / scale to rounding at both ends (a band of frequencies
+                    # where it stays on the circle): the grid point is the crossing
+                    w = ws[i] if abs(f[i]) <= abs(f[i + 1]) else ws[i + 1]
+                    found.append((self.delay(w), w, 0))
+                    continue
                 if np.sign(g(ws[i])) == np.sign(g(ws[i + 1])):
                     continue        # a sign change of the grid's rounding only (a tangency)
                 w, info = so.brentq(g, ws[i], ws[i + 1], xtol=1e-15, rtol=1e-14, full_output=True)

@@ -228,6 +228,16 @@ def test_evaluate_pins_and_pin_sets():
     assert _close(vals[1], r.score[r.node.index(2)])
 
 
+def test_a_modulus_on_the_circle_over_a_band():
+    # pins 0 and 11 of the unweighted karate club are joined by a bridge (effective resistance
+    # R = 1): at c = 2 / R the second modulus of c G sits on 1 to rounding at low frequencies,
+    # hundreds of sign changes of noise; the margin is still the march's
+    G = nx.karate_club_graph()
+    vals, ok = ps.evaluate_pin_sets(G, [[0, 11]], c=2.0, weight=None, certify=True)
+    m = ps.delay_margin(ps.PinnedNetwork.from_graph(G, pinned=[0, 11], c=2.0, weight=None), method="march")
+    assert ok[0] and _close(vals[0], m.value)
+
+
 def test_ranking_record_methods():
     G = nx.star_graph(5)
     r = ps.rank_pins(G, c=1.0)
