@@ -15,7 +15,7 @@ Run: ``python benchmarks/bench_design.py [--quick]``.  Prints markdown tables.
    ``tau_r = 0``; beside it the value of the 10 nodes of largest degree and the best of
    ``RANDOM`` random sets.
 
-Targets (issue "Which nodes to pin"): ranking the paper's 100 nodes <= 10 s; greedy m = 10 at
+Targets: ranking the paper's 100 nodes <= 10 s; greedy m = 10 at
 n = 1000 <= 120 s.  Both run with the library's own BLAS thread setting (default environment).
 """
 

@@ -2,7 +2,7 @@
 
 Oracles and tolerances:
 
-* every value a helper reports for a pinned set -- a rule's score, a baseline, the exhaustive
+* every value a function of the module reports for a pinned set -- a rule's score, a baseline, the exhaustive
   best -- against :func:`pinsym.delay_margin` with ``method="march"`` on that pinned network
   built from scratch (the certified root count marched in ``tau_p``, no frequency sweep):
   1e-9 relative, both solve ``Delta(j omega) v = 0`` to rounding;
