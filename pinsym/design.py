@@ -716,11 +716,23 @@ class _Design:
         S = list(S)
         rows = np.arange(len(self.ws)) if rows is None else np.asarray(rows)
         ws = self.ws[rows]
+        bordering = self.base is not None and len(S) == len(self.base[0]) + 1 and S[:-1] == list(self.base[0])
         if self.modes is None:
+            if bordering:           # the base's columns and rows of M^{-1} at every frequency
+                j, (X, Y) = S[-1], self.base[2]
+                m = len(S) - 1
+                out = np.empty((len(rows), m + 1, m + 1), dtype=complex)
+                out[:, :m, :m] = self.base[1][rows]
+                out[:, :m, m] = Y[rows][:, :, j]
+                out[:, m, :m] = X[rows][:, j, :]
+                out[:, m, m] = self.diagonal()[rows, j]
+                return out
+            if len(S) == 1 and self._diag is not None:
+                return self._diag[rows, S[0]][:, None, None]
             red = _Reduced(self.kit, "tau_p", S)
             _run.tick(len(ws))
             return np.array([red.matrix(w) for w in ws])
-        if self.base is not None and len(S) == len(self.base[0]) + 1 and S[:-1] == list(self.base[0]):
+        if bordering:
             if self._res is None:
                 self._res = self.modes.resolvent(self.ws)
             j = S[-1]
@@ -731,8 +743,27 @@ class _Design:
         return self.modes.block(ws, S)
 
     def set_base(self, S):
-        """Make ``S`` (in this order) the set whose block the next candidates border."""
-        self.base = (tuple(S), self.block(S)) if self.modes is not None else None
+        """Make ``S`` (in this order) the set whose block the next candidates border.  Without
+        the eigen-decomposition (``tau_r > 0``) the columns ``M^{-1} E_S`` and rows
+        ``E_S^T M^{-1}`` of every frequency are kept (one factorisation per frequency), so that
+        a candidate costs no factorisation either."""
+        S = list(S)
+        if self.objective != "delay_margin":
+            return
+        if self.modes is not None:
+            self.base = (tuple(S), self.block(S))
+            return
+        n, m = self.net.n, len(S)
+        E = np.zeros((n, m))
+        E[S, np.arange(m)] = 1.0
+        X = np.empty((len(self.ws), n, m), dtype=complex)
+        Y = np.empty((len(self.ws), m, n), dtype=complex)
+        for a, w in enumerate(self.ws):
+            F = self.kit.factor(1j * w, ep=0.0)
+            X[a] = F.solve(E)
+            Y[a] = F.solve_H(E).conj().T
+        _run.tick(len(self.ws))
+        self.base = (tuple(S), X[:, S, :], (X, Y))
 
     def _margin(self, S):
         """The first crossing of ``S``: the sorted moduli of ``c G_S`` on every

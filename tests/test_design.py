@@ -191,6 +191,17 @@ def test_selection_values_are_the_margins_of_its_sets():
     json.dumps(s.as_dict())
 
 
+def test_selection_with_a_transmission_delay_against_the_march():
+    # tau_r > 0: no eigen-decomposition; candidates bordered from the base's columns and rows
+    G = nx.path_graph(5)
+    s = ps.select_pins(G, 2, c=2.0, tau_r=0.2, lazy=False, swap=False)
+    e = ps.select_pins(G, 2, c=2.0, tau_r=0.2, method="exhaustive")
+    for S, v in zip(s.sets + e.sets[-1:], list(s.values) + [e.value]):
+        m = ps.delay_margin(ps.PinnedNetwork.from_graph(G, pinned=list(S), c=2.0, tau_r=0.2), method="march")
+        assert _close(v, m.value), S
+    assert s.value <= e.value * (1 + 1e-12)
+
+
 def test_source_components_are_pinned_first():
     # two source components {3} and {5, 6} feed the cycle 0 -> 1 -> 2 -> 0
     D = nx.DiGraph([(0, 1), (1, 2), (2, 0), (3, 4), (4, 2), (5, 6), (6, 5), (6, 1)])
