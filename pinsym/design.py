@@ -537,7 +537,7 @@ def select_pins(net_or_graph: PinnedNetwork | nx.Graph, m: int, *, c: float | No
                 lazy = n * m > LAZY_ABOVE[objective]
             sets, values, forced = _greedy(design, S, m, unpinned, lazy, executor, progress)
             final = list(sets[-1])
-            top = _best_singles(design, S, m, unpinned) if swap is not False else None
+            top = _best_singles(design, S, m) if swap is not False else None
             if top is not None and design.value(top) > design.value(final):
                 final = top
                 notes.append(f"the {m} best single pins ({design.value(top):.6g}) beat the greedy's set "
@@ -945,7 +945,7 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
     return sets, values, forced
 
 
-def _best_singles(design, S, m, unpinned):
+def _best_singles(design, S, m):
     """``S`` completed by the nodes of largest single-pin objective (``None`` if that set
     violates (H)): a second starting point beside the greedy's set."""
     n = design.net.n
@@ -1035,9 +1035,11 @@ def _argmax(vals):
 
 # =============================================================================== tasks
 def _spec(net, pinned):
-    L = net.L
-    L = sp.csr_matrix(L) if net.is_sparse else np.array(L)
-    return (L, tuple(int(i) for i in pinned), float(net.c), float(net.tau_r), float(net.tau_p))
+    """:func:`pinsym.boundaries._spec` of ``net`` with the pinned set ``pinned``."""
+    from .boundaries import _spec as spec
+
+    L, _, c, tau_r, tau_p = spec(net)
+    return (L, tuple(int(i) for i in pinned), c, tau_r, tau_p)
 
 
 def _certify_task(task):
@@ -1045,9 +1047,10 @@ def _certify_task(task):
     confirm it (the root speed, from the null vectors, sets the offset of the counts)."""
     from ._crossing import root_speed
 
+    from .boundaries import _from_spec
+
     spec, tau, omega, R = task
-    L, pinned, c, tau_r, tau_p = spec
-    net = PinnedNetwork(L, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p)
+    net = _from_spec(spec)
     k = kit_of(net).with_delay("tau_p", tau)
     lam = 1j * omega
     v, w = k.null_vectors(lam, refine=2)
@@ -1065,8 +1068,9 @@ def _decay_task(spec):
     """Executor task: ``(Re, Im, certified)`` of the dominant root."""
     from .spectrum import dominant_root
 
-    L, pinned, c, tau_r, tau_p = spec
-    r = dominant_root(PinnedNetwork(L, pinned=pinned, c=c, tau_r=tau_r, tau_p=tau_p))
+    from .boundaries import _from_spec
+
+    r = dominant_root(_from_spec(spec))
     return (float(r.value.real), float(r.value.imag), bool(r.certified))
 
 
