@@ -87,6 +87,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import time
 import warnings
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -108,7 +109,7 @@ from .parallel import progress_map
 
 __all__ = ["PLANE_PARAMETERS", "CrossingCurve", "CrossingCurves", "StabilityChart",
            "ChartInconsistency", "crossing_curves", "stability_chart", "LINES", "N_OMEGA", "STEP",
-           "RESOLUTION", "MIN_CELLS", "DENSE_MAX_N"]
+           "RESOLUTION", "MIN_CELLS", "RETRIES", "DENSE_MAX_N"]
 
 #: The parameters a chart can vary.
 PLANE_PARAMETERS = ("c", "tau_r", "tau_p")
@@ -127,6 +128,11 @@ DENSE_MAX_N = 400
 RESOLUTION = (160, 120)
 #: Default size (cells) from which a region's count is certified at its interior point.
 MIN_CELLS = 8
+#: Times :func:`stability_chart` traces the curves again, with twice the seed lines (every
+#: old one kept) and twice the sweep's frequencies, when the counts derived from them
+#: disagree with the certified ones (a curve missed between two seed lines or two
+#: frequencies): 9 lines, then 17, then 33.
+RETRIES = 2
 #: Smallest step (window fraction) before the continuation gives up.
 _MIN_STEP = 1e-9
 #: Points of one traced curve before the continuation gives up.
@@ -275,6 +281,10 @@ class StabilityChart:
     decay : ndarray or None, shape (ny_d, nx_d)
         ``Re`` of the certified dominant root on the grid ``decay_xs`` x ``decay_ys``
         (``decay[i, j]`` at ``(decay_xs[j], decay_ys[i])``), if asked for.
+    decay_certified : ndarray of bool or None, shape (ny_d, nx_d)
+        Whether each point of ``decay`` is certified (no root to its right: the engine's
+        certificate next to the root); with ``decay_verify=False`` false wherever there is a
+        delay.
     decay_xs, decay_ys : ndarray or None
     """
 
@@ -288,6 +298,7 @@ class StabilityChart:
     points: tuple = field(default=(), repr=False)
     curves: CrossingCurves | None = field(default=None, repr=False)
     decay: np.ndarray | None = field(default=None, repr=False)
+    decay_certified: np.ndarray | None = field(default=None, repr=False)
     decay_xs: np.ndarray | None = field(default=None, repr=False)
     decay_ys: np.ndarray | None = field(default=None, repr=False)
 
@@ -956,7 +967,8 @@ def _unit_vec(rng, n):
 # ====================================================================================== charts
 def stability_chart(net: PinnedNetwork, x: Sequence = ("c", 0.1, 10.0), y: Sequence = ("tau_p", 0.0, 5.0), *,
                     resolution: Sequence[int] = RESOLUTION, xscale: str = "linear", yscale: str = "linear",
-                    decay: Sequence[int] | None = None, curves: CrossingCurves | None = None,
+                    decay: Sequence[int] | None = None, decay_verify: bool = True,
+                    curves: CrossingCurves | None = None,
                     lines: int = LINES, n_omega: int = N_OMEGA, step: float = STEP,
                     min_cells: int = MIN_CELLS, executor: Executor | str | None = None, max_seconds: float | None = None,
                     progress: bool = False) -> StabilityChart:
@@ -976,10 +988,18 @@ def stability_chart(net: PinnedNetwork, x: Sequence = ("c", 0.1, 10.0), y: Seque
     decay : (int, int), optional
         Also compute ``Re`` of the certified dominant root on a grid of ``(nx_d, ny_d)``
         points (a contour of the decay rate; each point a :func:`pinsym.dominant_root` call).
+    decay_verify : bool
+        Certify each point of the decay grid (default), or take the engine's search alone
+        (``False``: about 6 times faster on the paper's network with ``tau_r = 0.1``, 0.22 s
+        against 1.31 s a point; a contour to look at, not a verdict; the regions' counts are
+        certified either way).
     curves : CrossingCurves, optional
         The result of :func:`crossing_curves` on the same window, if already computed.
     lines, n_omega, step
-        Passed to :func:`crossing_curves`.
+        Passed to :func:`crossing_curves`.  Where the counts derived from the curves disagree
+        with a certified count, the curves are traced again with ``2 lines - 1`` seed lines
+        and ``2 n_omega`` frequencies, up to :data:`RETRIES` times (not when ``curves`` is
+        given); ``chart.curves.lines`` gives the seed lines used.
     min_cells : int
         Regions of at least this many cells have their count certified at an interior point
         (``1``: every region); smaller ones (slivers where curves cross within a few cells)
@@ -1000,9 +1020,11 @@ def stability_chart(net: PinnedNetwork, x: Sequence = ("c", 0.1, 10.0), y: Seque
     ------
     ChartInconsistency
         If a region's count derived from the crossing directions differs from the certified
-        count at its interior point (a missed curve: raise ``lines`` or ``resolution``).
+        count at its interior point (a missed curve: raise ``lines`` or ``resolution``)
+        after the retries; ``diagnostics["tries"]`` lists the ``(lines, n_omega)`` tried.
     ParameterError, AssumptionError, HypothesisViolation, ConvergenceError
-        As in :func:`crossing_curves`, and for a bad ``resolution``, scale or ``decay``.
+        As in :func:`crossing_curves`, and for a bad ``resolution``, ``lines``,
+        ``n_omega``, scale or ``decay``.
 
     See Also
     --------
@@ -1031,14 +1053,68 @@ def stability_chart(net: PinnedNetwork, x: Sequence = ("c", 0.1, 10.0), y: Seque
         if sc == "log" and lo <= 0:
             raise ParameterError(f"{label}: 'log' needs {name} lo > 0, got {lo!r}")
     min_cells = _v.integer("min_cells", min_cells, minimum=1)
-    if curves is None:
-        curves = crossing_curves(net, x, y, lines=lines, n_omega=n_omega, step=step,
-                                 max_seconds=max_seconds, progress=progress)
-    elif not isinstance(curves, CrossingCurves) or curves.x != xw or curves.y != yw:
+    lines = _v.integer("lines", lines, minimum=2)
+    n_omega = _v.integer("n_omega", n_omega, minimum=16)
+    given = curves is not None
+    if given and (not isinstance(curves, CrossingCurves) or curves.x != xw or curves.y != yw):
         raise ParameterError("curves: expected the CrossingCurves of the same window")
     xs = _axis(xw, nx, xscale)
     ys = _axis(yw, ny, yscale)
     spec = _spec(net)
+    tries = []
+    t0 = time.monotonic()
+
+    def left():
+        return None if max_seconds is None else max(max_seconds - (time.monotonic() - t0), 0.0)
+
+    for attempt in range(RETRIES + 1):
+        if not given:
+            curves = crossing_curves(net, x, y, lines=lines, n_omega=n_omega, step=step,
+                                     max_seconds=left(), progress=progress)
+        try:
+            region, counts, found, points = _regions(net, curves, xs, ys, spec, min_cells,
+                                                     executor, left(), progress)
+            break
+        except ChartInconsistency as exc:
+            tries.append((lines, n_omega, str(exc)))
+            if given or attempt == RETRIES:
+                if len(tries) > 1:
+                    exc.args = (f"{exc.args[0]} (also with lines = "
+                                f"{', '.join(str(t[0]) for t in tries[:-1])} and n_omega = "
+                                f"{', '.join(str(t[1]) for t in tries[:-1])} before)",) + exc.args[1:]
+                    exc.diagnostics["tries"] = [t[:2] for t in tries]
+                raise
+            # a curve missed between the seed lines or between the sweep's frequencies: every
+            # old seed line is kept and one added between each two, and the sweep is refined
+            lines, n_omega = 2 * lines - 1, 2 * n_omega
+    dgrid = dcert = dxs = dys = None
+    if decay is not None:
+        try:
+            dnx, dny = (int(q) for q in decay)
+        except (TypeError, ValueError):
+            raise ParameterError(f"decay: expected (nx, ny), got {decay!r}") from None
+        if dnx < 2 or dny < 2:
+            raise ParameterError(f"decay: expected at least 2 x 2 points, got {decay!r}")
+        dxs, dys = _axis(xw, dnx, xscale, edges=True), _axis(yw, dny, yscale, edges=True)
+        if not isinstance(decay_verify, (bool, np.bool_)):
+            raise ParameterError(f"decay_verify: expected True or False, got {decay_verify!r}")
+        rows = _map(_decay_task, [(spec, xw[0], tuple(map(float, dxs)), yw[0], float(yv), bool(decay_verify))
+                                  for yv in dys], executor, progress, "stability_chart: decay rows")
+        dgrid = np.array([[re for re, _ in row] for row in rows], dtype=float)
+        dcert = np.array([[ok for _, ok in row] for row in rows], dtype=bool)
+    return StabilityChart(x=xw, y=yw, xs=xs, ys=ys, region=region, counts=counts,
+                          confirmed=tuple(r in found for r in range(len(counts))),
+                          points=tuple((float(a), float(b)) for a, b in points),
+                          curves=curves, decay=dgrid, decay_certified=dcert, decay_xs=dxs,
+                          decay_ys=dys)
+
+
+
+def _regions(net, curves, xs, ys, spec, min_cells, executor, max_seconds, progress):
+    """The regions of the grid ``xs`` x ``ys`` between ``curves``: ``(region, counts, found,
+    points)``, each region's count certified where it has at least ``min_cells`` cells
+    (``found``); :class:`ChartInconsistency` where the curves and the counts disagree."""
+    xw, yw = curves.x, curves.y
     with _run.engine_call("stability_chart", net.n, max_seconds=max_seconds):
         rel, bounded = _relative_counts(curves, xs, ys)
         # one certified count at the most interior cell of the largest curve-bounded area
@@ -1065,22 +1141,7 @@ def stability_chart(net: PinnedNetwork, x: Sequence = ("c", 0.1, 10.0), y: Seque
             f"certified counts in {len(bad)} of {len(todo)} regions (a curve was missed: raise "
             f"lines= or resolution=)",
             {"regions": [(points[r], derived[r], found[r]) for r in bad]})
-    dgrid = dxs = dys = None
-    if decay is not None:
-        try:
-            dnx, dny = (int(q) for q in decay)
-        except (TypeError, ValueError):
-            raise ParameterError(f"decay: expected (nx, ny), got {decay!r}") from None
-        if dnx < 2 or dny < 2:
-            raise ParameterError(f"decay: expected at least 2 x 2 points, got {decay!r}")
-        dxs, dys = _axis(xw, dnx, xscale, edges=True), _axis(yw, dny, yscale, edges=True)
-        rows = _map(_decay_task, [(spec, xw[0], tuple(map(float, dxs)), yw[0], float(yv))
-                                  for yv in dys], executor, progress, "stability_chart: decay rows")
-        dgrid = np.array(rows, dtype=float)
-    return StabilityChart(x=xw, y=yw, xs=xs, ys=ys, region=region, counts=counts,
-                          confirmed=tuple(r in found for r in range(nreg)),
-                          points=tuple((float(a), float(b)) for a, b in points),
-                          curves=curves, decay=dgrid, decay_xs=dxs, decay_ys=dys)
+    return region, counts, found, points
 
 
 def _axis(w, n, scale, edges=False):
@@ -1249,11 +1310,19 @@ def _count_task(task):
 
 
 def _decay_task(task):
-    """Executor task: ``Re`` of the dominant root along one row of the decay grid."""
+    """Executor task: ``(Re, certified)`` of the dominant root along one row of the decay
+    grid.  The engine call at each point is independent of its neighbours: a warm start from
+    the neighbour's root could save only the search, not the certificate next to the root,
+    which is about 95 % of a certified dominant root on the paper's network (profiled at
+    c = 4, tau_r = 0.1, tau_p = 0.35: 1.02 s of 1.09 s in the count's contour samples)."""
     from .spectrum import dominant_root
 
-    spec, xname, xvs, yname, yv = task
-    return [float(dominant_root(_at(spec, xname, xv, yname, yv)).real) for xv in xvs]
+    spec, xname, xvs, yname, yv, verify = task
+    out = []
+    for xv in xvs:
+        r = dominant_root(_at(spec, xname, xv, yname, yv), verify=None if verify else False)
+        out.append((float(r.value.real), bool(r.certified)))
+    return out
 
 
 def __getattr__(name):

@@ -18,6 +18,7 @@ import math
 from concurrent.futures import ThreadPoolExecutor
 
 import matplotlib
+import mpmath
 
 matplotlib.use("Agg")
 
@@ -210,6 +211,22 @@ def test_executor_does_not_change_the_chart():
             n = mode_count(0.0, x, y) + mode_count(2.0, x, y)
             if abs(a.decay[i, j]) > 1e-6:
                 assert (a.decay[i, j] < 0) == (n == 0)
+    # ... and equal to the closed form: the rightmost root of lam + a + c e^{-lam tau} is
+    # -a + W_0(-c tau e^{a tau}) / tau (tau > 0), -a - c at tau = 0; 1e-9 relative to the
+    # scale 1 + c covers the engine's polish (backward error ~1e-16, condition ~1e2)
+    def closed(x, y):
+        if y == 0:
+            return -x
+        return max(float((-a + mpmath.lambertw(-x * y * mpmath.exp(a * y)) / y).real) for a in (0.0, 2.0))
+    want = np.array([[closed(x, y) for x in a.decay_xs] for y in a.decay_ys])
+    np.testing.assert_allclose(a.decay, want, rtol=0, atol=1e-9 * 5)
+    assert a.decay_certified.all()
+    # the search alone (decay_verify=False) gives the same grid, marked uncertified where
+    # there is a delay (at tau_p = 0 the roots are eigenvalues, exact either way)
+    c = stability_chart(PAIR, x=("c", 1.0, 4.0), y=("tau_p", 0.0, 3.0), resolution=(30, 20),
+                        curves=a.curves, decay=(4, 3), decay_verify=False)
+    np.testing.assert_allclose(c.decay, want, rtol=0, atol=1e-9 * 5)
+    assert not c.decay_certified[c.decay_ys > 0].any() and c.decay_certified[c.decay_ys == 0].all()
 
 
 # ------------------------------------------------------------------------------ errors
@@ -326,3 +343,29 @@ def test_two_close_curves_that_cross_one_seed_line_are_both_traced():
     assert len(low) == 2
     ch = stability_chart(g, x=("tau_r", 0.0, 3.0), y=("tau_p", 0.0, 3.0), resolution=(60, 45), curves=cc)
     assert ch.count_at(0.05, 2.95) == ps.count_roots_right_of(g.replace(tau_r=0.05, tau_p=2.95)) == 4
+
+
+def test_a_curve_missed_between_seed_lines_is_found_by_the_retry(monkeypatch):
+    # the directed network's closed curve in (c, tau_r) spans only c in (3.33, 3.64): seed
+    # lines at c = 3 and 4 (and then 3, 3.5, 4 at the coarse sweep) miss it, and the counts
+    # derived without it disagree with the certified ones; the retry's added seed lines
+    # find it.  The counts are checked against the engine at random points of every region.
+    net = ps.paper.charts.directed_network(c=1.0)
+    win = dict(x=("c", 3.0, 4.0), y=("tau_r", 0.0, 3.0), resolution=(40, 30), n_omega=200)
+    ch = stability_chart(net, lines=2, **win)
+    assert len(ch.curves.lines) > 2
+    rng = np.random.default_rng(3)
+    for r in range(len(ch.counts)):
+        cells = np.argwhere(ch.region == r)
+        i, j = cells[rng.integers(len(cells))]
+        x, y = ch.xs[j], ch.ys[i]
+        assert ch.counts[r] == ps.count_roots_right_of(net.replace(c=x, tau_r=y)), (x, y)
+    # without the retry the same window is an error, never a silent chart
+    monkeypatch.setattr(charts, "RETRIES", 0)
+    with pytest.raises(ChartInconsistency):
+        stability_chart(net, lines=2, **win)
+    # and given curves are not traced again
+    monkeypatch.setattr(charts, "RETRIES", 2)
+    cc = crossing_curves(net, x=win["x"], y=win["y"], lines=2, n_omega=200)
+    with pytest.raises(ChartInconsistency):
+        stability_chart(net, x=win["x"], y=win["y"], resolution=(40, 30), curves=cc)
