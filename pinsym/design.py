@@ -91,7 +91,7 @@ if TYPE_CHECKING:
     import networkx as nx
 
 __all__ = ["rank_pins", "select_pins", "evaluate_pins", "evaluate_pin_sets", "PinRanking", "PinSelection", "OBJECTIVES",
-           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS", "LAZY_ABOVE"]
+           "METHODS", "EXHAUSTIVE_MAX_SETS", "HEURISTICS", "SWAP_MAX_EVALUATIONS", "LAZY_ABOVE", "MARGIN_CHUNK"]
 
 #: The objectives: the exact delay margin in ``tau_p`` and the decay rate ``-Re lam_1``.
 OBJECTIVES = ("delay_margin", "decay_rate")
@@ -111,6 +111,10 @@ COARSE = 4
 #: comes within ``max(NEAR, 2 x its change over the interval)`` of 0 for a modulus ``|g|``
 #: (the moduli are smooth in ``log w``: a coarse step is a factor 1.06 in ``w``).
 NEAR = 0.1
+#: Pinned sets per executor task when many unrelated sets' delay margins are spread over an
+#: executor (:func:`evaluate_pin_sets`, the exhaustive search): about 0.2-1.5 s of sweeps on
+#: the karate club (sets of 1-5 nodes, 2-30 ms each).
+MARGIN_CHUNK = 50
 #: The heuristic columns of :class:`PinRanking` (larger = the heuristic prefers the node).
 HEURISTICS = ("degree", "eigenvector", "pagerank", "psi", "small_c")
 
@@ -662,7 +666,7 @@ def evaluate_pin_sets(net_or_graph: PinnedNetwork | nx.Graph, sets: Iterable[Ite
         raise PinnedSetError("sets: every pinned set needs at least one node")
     with _run.engine_call("evaluate_pin_sets", net.n, max_seconds=max_seconds):
         design = _Design(net, objective)
-        vals = design.values(idx, executor, progress)
+        vals = design.values(idx, executor, progress, spread=True)
         cert = [design.certify_set(S, v, certify) for S, v in zip(idx, vals)]
     return np.array(vals, dtype=float), np.array(cert, dtype=bool)
 
@@ -876,14 +880,35 @@ class _Design:
             self.cache[k] = [-re, abs(im), "root", bool(cert)]
         return [(e[0], e[1], e[3], e[2]) for e in (self.cache[k] for k in keys)]
 
-    def values(self, sets, executor, progress):
-        """The (uncertified) objective of each of ``sets``; dominant roots on the executor."""
+    def values(self, sets, executor, progress, spread=False):
+        """The (uncertified) objective of each of ``sets``; dominant roots on the executor,
+        and with ``spread`` (many unrelated sets: the random baselines, the exhaustive search)
+        the delay margins too, in chunks of :data:`MARGIN_CHUNK` sets (each task sweeps its
+        sets on its own copy of the grid and the eigen-decomposition, so the values are
+        those of this process)."""
         if self.objective == "decay_rate":
-            todo = list({tuple(sorted(s)) for s in sets
-                         if tuple(sorted(s)) not in self.cache and self._feasible(s)})
-            todo.sort()
+            todo = sorted({tuple(sorted(s)) for s in sets
+                           if tuple(sorted(s)) not in self.cache and self._feasible(s)})
             if todo:
                 self.decay_rates(todo, executor, progress)
+        elif spread and executor != "serial":
+            todo = {}                   # first occurrence of each new set, in its given order
+            for s in sets:
+                key = tuple(sorted(s))
+                if key not in self.cache and key not in todo and self._feasible(key):
+                    todo[key] = tuple(int(i) for i in s)
+            todo = list(todo.items())
+            if len(todo) > MARGIN_CHUNK:
+                chunks = [todo[a:a + MARGIN_CHUNK] for a in range(0, len(todo), MARGIN_CHUNK)]
+                spec = _spec(self.net, ())
+                res = progress_map(_margins_task, [(spec, tuple(S for _, S in ch)) for ch in chunks],
+                                   executor, progress, "pinned sets: delay margins")
+                for ch, out in zip(chunks, res):
+                    for (key, _), (value, omega, status) in zip(ch, out):
+                        self.evaluations += 1
+                        self.cache[key] = [value, omega, status, None]
+                        if status == "crossing":
+                            self.crossings[key] = (value, omega)
         return [self.value(s) for s in sets]
 
 
@@ -1017,7 +1042,7 @@ def _exhaustive(design, S, m, unpinned, max_sets, executor, progress):
             continue
         cands = [tuple(S) + extra for extra in itertools.combinations(free, k - len(S))]
         cands = [s for s in cands if all(set(comp) & set(s) for comp in unpinned)]
-        vals = design.values([list(s) for s in cands], executor, progress)
+        vals = design.values([list(s) for s in cands], executor, progress, spread=True)
         b = _argmax(vals)
         sets.append(tuple(cands[b]))
         values.append(vals[b])
@@ -1062,6 +1087,21 @@ def _certify_task(task):
     except PinsymError:         # a count that cannot separate the root from the axis
         return False
     return kb == 0 and ka >= 1
+
+
+def _margins_task(task):
+    """Executor task: ``(margin, omega, status)`` of each pinned set of a chunk, swept on
+    this worker's own grid and eigen-decomposition (the same numbers as the caller's)."""
+    from .boundaries import _from_spec
+
+    spec, sets = task
+    design = _Design(_from_spec(spec), "delay_margin")
+    out = []
+    for S in sets:                  # in the caller's order of the nodes: the same rounding
+        design.value(list(S))
+        value, omega, status, _ = design.cache[tuple(sorted(S))]
+        out.append((float(value), float(omega), status))
+    return out
 
 
 def _decay_task(spec):

@@ -48,19 +48,26 @@ L_DIRECTED = np.diag(W_DIRECTED.sum(1)) - W_DIRECTED
 
 # ============================================================================ H(c, l)
 def _brute_H(c, l, dps=30):
-    """Independent H: min over a dense omega grid refined by golden section; bisection in tau."""
+    """Independent H: min over a dense omega grid refined by golden section; bisection in tau.
+
+    The first delay at which the grid's minimum of F is <= 0 is bracketed in double precision
+    (a scan in steps of 2 %), the bracket is widened by a step on each side and checked at
+    30 digits, and then bisected at 30 digits (45 halvings of a 4 % bracket: 1e-15 relative;
+    70 golden-section steps: 1e-15 of the grid spacing in omega, the minimum's value to ~1e-30)."""
     with mp.workdps(dps):
         c, l = mp.mpf(c), mp.mpf(l)
         cf, lf = float(c), float(l)
         ws = np.linspace(0.0, cf + np.sqrt(2 * cf * lf), 3001)
 
+        def F_grid(tau):
+            return cf**2 + ws**2 + 2 * cf * (lf * np.cos(ws * float(tau)) - ws * np.sin(ws * float(tau)))
+
         def G(tau):
-            F = cf**2 + ws**2 + 2 * cf * (lf * np.cos(ws * float(tau)) - ws * np.sin(ws * float(tau)))
-            i = int(np.argmin(F))
+            i = int(np.argmin(F_grid(tau)))
             a, b = mp.mpf(ws[max(i - 1, 0)]), mp.mpf(ws[min(i + 1, len(ws) - 1)])
             f = lambda x: c**2 + x**2 + 2 * c * (l * mp.cos(x * tau) - x * mp.sin(x * tau))  # noqa: E731
             g = (mp.sqrt(5) - 1) / 2
-            for _ in range(110):
+            for _ in range(70):
                 x1, x2 = b - g * (b - a), a + g * (b - a)
                 if f(x1) < f(x2):
                     b = x2
@@ -68,11 +75,12 @@ def _brute_H(c, l, dps=30):
                     a = x1
             return f((a + b) / 2)
 
-        t = mp.mpf("0.01")
-        while G(t) > 0:
-            t *= mp.mpf("1.02")
-        lo, hi = t / mp.mpf("1.02"), t
-        for _ in range(60):
+        t = 0.01
+        while F_grid(t).min() > 0:
+            t *= 1.02
+        lo, hi = mp.mpf(t) / mp.mpf("1.02") ** 2, mp.mpf(t) * mp.mpf("1.02")
+        assert G(lo) > 0 >= G(hi), "the double-precision scan did not bracket the first zero"
+        for _ in range(45):
             mid = (lo + hi) / 2
             if G(mid) > 0:
                 lo = mid

@@ -276,6 +276,30 @@ def test_executors_give_the_same_ranking():
     assert np.array_equal(a.score, b.score) and a.node == b.node
 
 
+def test_many_sets_spread_over_an_executor_give_the_serial_margins(monkeypatch):
+    # evaluate_pin_sets hands delay margins to the executor in chunks of MARGIN_CHUNK sets,
+    # each swept on the worker's own grid and eigen-decomposition in the caller's order of
+    # the nodes: the same numbers, bit for bit, as in this process; repeated and reordered
+    # sets are swept once.  Checked against the march for two sets.
+    from concurrent.futures import ThreadPoolExecutor
+
+    from pinsym import design
+
+    monkeypatch.setattr(design, "MARGIN_CHUNK", 4)
+    G = nx.lollipop_graph(5, 4)
+    rng = np.random.default_rng(7)
+    sets = [sorted(rng.choice(G.number_of_nodes(), size=3, replace=False).tolist()) for _ in range(14)]
+    sets += [sets[0][::-1], sets[1]]
+    a, _ = ps.evaluate_pin_sets(G, sets, c=2.0, executor="serial")
+    with ThreadPoolExecutor(2) as pool:
+        b, _ = ps.evaluate_pin_sets(G, sets, c=2.0, executor=pool)
+    assert np.array_equal(a, b)
+    assert a[-2] == a[0] and a[-1] == a[1]
+    for S, v in zip(sets[:2], a[:2]):
+        m = ps.delay_margin(ps.PinnedNetwork.from_graph(G, pinned=S, c=2.0), method="march")
+        assert _close(v, m.value)
+
+
 def test_plotting_pin_ranking():
     import matplotlib
 
