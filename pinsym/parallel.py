@@ -3,9 +3,12 @@
 =============================  ==============================================================
 :func:`map_tasks`              ``[fn(t) for t in tasks]`` on an executor; the default: a
                                spawn-context process pool when there are enough tasks to pay
-                               for its start-up (:data:`POOL_STARTUP_SECONDS`)
+                               for its start-up (:data:`POOL_STARTUP_SECONDS`), started once
+                               and reused by every later call
 :func:`memoised_map`           :func:`map_tasks` over tasks that are dicts of plain data,
                                remembering each result in a bounded cache keyed on the task
+:func:`pool_status`,           the shared pool: workers, measured start-up, maps and tasks
+:func:`shutdown`               run; stop it (also at exit)
 =============================  ==============================================================
 
 Every task is plain data (integers, floats, strings, tuples of them), so a sweep runs
@@ -34,6 +37,7 @@ Examples
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing
 import os
 import time
@@ -44,7 +48,8 @@ from concurrent.futures.process import BrokenProcessPool
 from ._env import _deterministic_environ
 from .errors import ParameterError, PinsymError
 
-__all__ = ["POOL_STARTUP_SECONDS", "map_tasks", "memoised_map", "progress_map"]
+__all__ = ["POOL_STARTUP_SECONDS", "POOL_DISPATCH_SECONDS", "POOL_TASK_SECONDS", "map_tasks", "memoised_map", "progress_map",
+           "pool_status", "shutdown"]
 
 #: What a process pool costs before it computes anything, in seconds: spawning the workers,
 #: importing pinsym in them (numpy, scipy, sympy, mpmath, networkx) and the first-call set-up
@@ -56,6 +61,12 @@ __all__ = ["POOL_STARTUP_SECONDS", "map_tasks", "memoised_map", "progress_map"]
 #: when the remaining work, estimated from the fastest task so far, exceeds ``w / (w - 1)``
 #: times this.
 POOL_STARTUP_SECONDS = 6.0
+#: What a map costs on the shared pool once its workers run (:func:`pool_status`): handing the
+#: tasks over and collecting the results, per map and per task.  Measured on the same
+#: machine with ``abs`` as the task: 1.4 ms for 2 tasks, 9.7 ms for 20, 94 ms for 200 (about
+#: 0.5 ms a task); these are twice that.
+POOL_DISPATCH_SECONDS = 0.005
+POOL_TASK_SECONDS = 0.001
 
 
 def map_tasks(fn, tasks, executor=None):
@@ -73,10 +84,13 @@ def map_tasks(fn, tasks, executor=None):
         ``w / (w - 1) * POOL_STARTUP_SECONDS`` here (estimated from the fastest task so far,
         so that first-call set-up does not count; ``w = min(os.cpu_count(), remaining
         tasks)``), i.e. as soon as ``w`` workers would save more than they cost to start, the
-        rest go to a spawn-context :class:`~concurrent.futures.ProcessPoolExecutor` with
-        ``w`` workers.  Never a pool with one CPU or inside a worker process.
-        ``"serial"``: this process.  ``"processes"``: that pool for every task (at least two
-        workers).  Any other object with a ``map`` method (a process or thread pool,
+        rest go to the shared spawn-context :class:`~concurrent.futures.ProcessPoolExecutor`
+        of ``w`` workers.  That pool is started once and reused by later calls (until
+        :func:`shutdown`, or the exit of this process); while it runs, the cost to beat is
+        only handing the tasks over (:data:`POOL_DISPATCH_SECONDS` +
+        :data:`POOL_TASK_SECONDS` a task).  Never a pool with one CPU or inside a worker
+        process.  ``"serial"``: this process.  ``"processes"``: the shared pool for every task
+        (at least two workers).  Any other object with a ``map`` method (a process or thread pool,
         ``dask.distributed.Client.get_executor()``) is used as is.
 
     Returns
@@ -130,8 +144,11 @@ def map_tasks(fn, tasks, executor=None):
     for i, task in enumerate(tasks):
         if may_pool and len(seconds) >= 2:
             workers = min(os.cpu_count() or 1, len(tasks) - i)
-            if workers >= 2 and min(seconds) * (len(tasks) - i) > workers / (workers - 1) * POOL_STARTUP_SECONDS:
-                return out + _pool_map(fn, tasks[i:], workers)
+            live = pool_status().get("workers", 0)
+            cost = (POOL_DISPATCH_SECONDS + POOL_TASK_SECONDS * (len(tasks) - i) if live >= workers
+                    else POOL_STARTUP_SECONDS)
+            if workers >= 2 and min(seconds) * (len(tasks) - i) > workers / (workers - 1) * cost:
+                return out + _pool_map(fn, tasks[i:], max(workers, live))
         t0 = time.perf_counter()
         out.append(fn(task))
         seconds.append(time.perf_counter() - t0)
@@ -205,14 +222,85 @@ def memoised_map(fn, tasks, cache, executor=None, maxsize=256):
 
 # ---------------------------------------------------------------------------- private helpers
 def _pool_map(fn, tasks, workers):
-    """``fn`` over ``tasks`` on a fresh spawn-context pool of ``workers`` deterministic workers."""
+    """``fn`` over ``tasks`` on the shared spawn-context pool of at least ``workers``
+    deterministic workers (started now if there is none)."""
     try:
-        with _deterministic_environ(), ProcessPoolExecutor(
-                max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            return list(pool.map(fn, tasks))
+        pool = _shared_pool(workers)
+        # workers are spawned on demand while tasks are submitted: in the deterministic
+        # environment, so that a worker started by a later call rounds as the first ones
+        with _deterministic_environ():
+            futures = [pool.submit(fn, t) for t in tasks]
+        out = [f.result() for f in futures]
     except BrokenProcessPool:
+        shutdown()
         warnings.warn("pinsym: the process pool broke (a script calling a sweep at its top level "
-                      "must guard it by `if __name__ == '__main__':`); evaluating in this process",
-                      RuntimeWarning, stacklevel=3)
+                      "must guard it by `if __name__ == '__main__':`, or a worker died); evaluating "
+                      "in this process", RuntimeWarning, stacklevel=3)
         return [fn(t) for t in tasks]
+    _POOL["maps"] += 1
+    _POOL["tasks"] += len(tasks)
+    return out
 
+
+def _ready(_):
+    """Warm-up task of a new pool's workers: the process id, once pinsym is imported there."""
+    return os.getpid()
+
+
+#: The shared pool: ``{"pool", "workers", "pid", "startup", "maps", "tasks"}``, or empty.
+_POOL: dict = {}
+
+
+def _shared_pool(workers):
+    if _POOL and _POOL["pid"] == os.getpid() and _POOL["workers"] >= workers:
+        return _POOL["pool"]
+    shutdown()
+    t0 = time.perf_counter()
+    with _deterministic_environ():
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        ready = [pool.submit(_ready, i) for i in range(workers)]
+    try:
+        for f in ready:
+            f.result()
+    except BrokenProcessPool:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    _POOL.update(pool=pool, workers=workers, pid=os.getpid(), startup=time.perf_counter() - t0,
+                 maps=0, tasks=0)
+    return pool
+
+
+def pool_status() -> dict:
+    """The shared process pool: its ``workers``, measured ``startup`` seconds (spawning them
+    and importing pinsym there), and the ``maps`` and ``tasks`` it has run; ``{}`` if none.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> shutdown()
+    >>> pool_status()
+    {}
+    """
+    if not _POOL or _POOL["pid"] != os.getpid():
+        return {}
+    return {k: _POOL[k] for k in ("workers", "startup", "maps", "tasks")}
+
+
+def shutdown() -> None:
+    """Stop the shared process pool (the next pooled map starts a new one).  Called at exit.
+
+    Returns
+    -------
+    None
+    """
+    if _POOL:
+        pool, pid = _POOL["pool"], _POOL["pid"]
+        _POOL.clear()
+        if pid == os.getpid():
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+atexit.register(shutdown)

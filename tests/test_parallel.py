@@ -31,11 +31,13 @@ def _sleep(seconds):
 
 @two_cpus
 def test_default_pools_only_work_that_pays_for_the_start_up(monkeypatch):
+    parallel.shutdown()                                         # no pool running yet
     here = os.getpid()
     assert map_tasks(_sleep, [0.01] * 6) == [here] * 6          # 0.04 s left: stays here
     monkeypatch.setattr(parallel, "POOL_STARTUP_SECONDS", 0.01)  # now 4 x 0.05 s pays for it
     pids = map_tasks(_sleep, [0.05] * 6)
     assert pids[:2] == [here, here] and here not in pids[2:]
+    parallel.shutdown()
 
 
 @two_cpus
@@ -81,3 +83,49 @@ def test_memoised_map_computes_each_task_once_and_bounds_the_cache():
     out = memoised_map(fn, [{"x": 2}], cache, executor="serial")
     out[0]["y"] = -1                                              # results are fresh dicts
     assert memoised_map(fn, [{"x": 2}], cache, executor="serial") == [{"y": 4}]
+
+
+def _env_and_pid(name):
+    return os.getenv(name), os.getpid()
+
+
+@two_cpus
+def test_the_pool_is_started_once_and_reused():
+    parallel.shutdown()
+    assert parallel.pool_status() == {}
+    first = map_tasks(_env_and_pid, ["OMP_NUM_THREADS"] * 4, executor="processes")
+    status = parallel.pool_status()
+    assert status["workers"] >= 2 and status["maps"] == 1 and status["startup"] > 0
+    second = map_tasks(_env_and_pid, ["OMP_NUM_THREADS"] * 4, executor="processes")
+    # the same worker processes, each still in the deterministic environment
+    assert {p for _, p in second} <= {p for _, p in first} and os.getpid() not in {p for _, p in second}
+    assert {e for e, _ in first + second} == {DETERMINISTIC_ENV["OMP_NUM_THREADS"]}
+    assert parallel.pool_status()["maps"] == 2 and parallel.pool_status()["tasks"] == 8
+    # with the pool running, default maps use it for far less work than a start-up
+    pids = map_tasks(_sleep, [0.02] * 8)
+    assert os.getpid() not in pids[2:]
+    parallel.shutdown()
+    assert parallel.pool_status() == {}
+    third = map_tasks(_env_and_pid, ["OMP_NUM_THREADS"] * 2, executor="processes")
+    assert not {p for _, p in third} & {p for _, p in first}     # a new pool after shutdown
+    parallel.shutdown()
+
+
+@two_cpus
+def test_a_broken_pool_is_replaced():
+    parallel.shutdown()
+    with pytest.warns(RuntimeWarning, match="pool broke"):
+        with pytest.raises(SystemExit):
+            # the fallback evaluates in this process, where the task exits: pytest sees it
+            map_tasks(_exit_in_worker, [1, 2], executor="processes")
+    assert parallel.pool_status() == {}
+    assert map_tasks(abs, [-1, -2], executor="processes") == [1, 2]
+    parallel.shutdown()
+
+
+def _exit_in_worker(x):
+    import multiprocessing
+
+    if multiprocessing.parent_process() is not None:
+        os._exit(3)
+    raise SystemExit(x)
