@@ -232,6 +232,10 @@ class PinnedNetwork:
         nodes = self._nodes if "L" not in changes else None
         return type(self)(kw["L"], kw["pinned"], kw["c"], kw["tau_r"], kw["tau_p"], nodes=nodes)
 
+    def __reduce__(self):
+        # pickling (process pools, dask): rebuilt through the constructor, validated again
+        return (_rebuild, (self._L, self._pinned, self._c, self._tau_r, self._tau_p, self._nodes))
+
     # ------------------------------------------------------------------ parameters
     def __setattr__(self, name, value):
         raise AttributeError("PinnedNetwork is immutable; use .replace(...)")
@@ -489,3 +493,8 @@ def _diag(v, sparse):
     M = np.diag(v)
     M.setflags(write=False)
     return M
+
+
+def _rebuild(L, pinned, c, tau_r, tau_p, nodes):
+    """A pickled :class:`PinnedNetwork` (see its ``__reduce__``)."""
+    return PinnedNetwork(L, pinned, c, tau_r, tau_p, nodes=nodes)

@@ -49,7 +49,7 @@ from ._env import _deterministic_environ
 from .errors import ParameterError, PinsymError
 
 __all__ = ["POOL_STARTUP_SECONDS", "POOL_DISPATCH_SECONDS", "POOL_TASK_SECONDS", "map_tasks", "memoised_map", "progress_map",
-           "pool_status", "shutdown"]
+           "pool_status", "shutdown", "describe_task"]
 
 #: What a process pool costs before it computes anything, in seconds: spawning the workers,
 #: importing pinsym in them (numpy, scipy, sympy, mpmath, networkx) and the first-call set-up
@@ -90,8 +90,9 @@ def map_tasks(fn, tasks, executor=None):
         only handing the tasks over (:data:`POOL_DISPATCH_SECONDS` +
         :data:`POOL_TASK_SECONDS` a task).  Never a pool with one CPU or inside a worker
         process.  ``"serial"``: this process.  ``"processes"``: the shared pool for every task
-        (at least two workers).  Any other object with a ``map`` method (a process or thread pool,
-        ``dask.distributed.Client.get_executor()``) is used as is.
+        (at least two workers).  A ``dask.distributed`` ``Client`` runs them on its cluster
+        (through ``client.get_executor()``).  Any other object with a ``map`` method (a
+        process or thread pool, ``Client.get_executor()``) is used as is.
 
     Returns
     -------
@@ -101,6 +102,9 @@ def map_tasks(fn, tasks, executor=None):
     ------
     ParameterError
         If ``executor`` is none of the above.
+    Exception
+        Whatever a task raised, wherever it ran, with a note naming the task (its index and
+        its parameters, :func:`describe_task`); the tasks after it are not awaited.
     PinsymError
         If called while a spawned worker imports an unguarded ``__main__`` (see Notes).
 
@@ -130,15 +134,13 @@ def map_tasks(fn, tasks, executor=None):
                           "guard the script's top level with `if __name__ == '__main__':`")
     if isinstance(executor, str):
         if executor == "serial":
-            return [fn(t) for t in tasks]
+            return _serial(fn, tasks)
         if executor == "processes":
             return _pool_map(fn, tasks, max(2, min(os.cpu_count() or 1, len(tasks))))
         raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', got {executor!r}")
     if executor is not None:
-        if not callable(getattr(executor, "map", None)):
-            raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', "
-                                 f"got {executor!r}")
-        return list(executor.map(fn, tasks))
+        executor = _as_executor(executor)
+        return _collect(executor.map(fn, tasks), tasks)
     may_pool = (os.cpu_count() or 1) >= 2 and multiprocessing.parent_process() is None
     out, seconds = [], []
     for i, task in enumerate(tasks):
@@ -148,11 +150,101 @@ def map_tasks(fn, tasks, executor=None):
             cost = (POOL_DISPATCH_SECONDS + POOL_TASK_SECONDS * (len(tasks) - i) if live >= workers
                     else POOL_STARTUP_SECONDS)
             if workers >= 2 and min(seconds) * (len(tasks) - i) > workers / (workers - 1) * cost:
-                return out + _pool_map(fn, tasks[i:], max(workers, live))
+                return out + _pool_map(fn, tasks[i:], max(workers, live), first=i, total=len(tasks))
         t0 = time.perf_counter()
-        out.append(fn(task))
+        out.append(_call(fn, task, i, len(tasks)))
         seconds.append(time.perf_counter() - t0)
     return out
+
+
+def _as_executor(executor):
+    """``executor`` as an object whose ``map`` gives results: a ``dask.distributed`` ``Client``
+    becomes ``client.get_executor()`` (its own ``map`` gives futures)."""
+    if type(executor).__module__.split(".")[0] == "distributed" and callable(getattr(executor, "get_executor", None)):
+        return executor.get_executor()
+    if not callable(getattr(executor, "map", None)):
+        raise ParameterError(f"executor: expected an Executor, a dask Client, None, 'serial' or 'processes', "
+                             f"got {executor!r}")
+    return executor
+
+
+def _serial(fn, tasks):
+    return [_call(fn, t, i, len(tasks)) for i, t in enumerate(tasks)]
+
+
+def _call(fn, task, i, total):
+    try:
+        return fn(task)
+    except Exception as exc:
+        _name_task(exc, fn, task, i, total)
+        raise
+
+
+def _collect(results, tasks, first=0, total=None):
+    """The results of an executor's ``map``, in order; a failed task's exception says which
+    task it was (:func:`_name_task`)."""
+    total = len(tasks) + first if total is None else total
+    out = []
+    it = iter(results)
+    while True:
+        try:
+            out.append(next(it))
+        except StopIteration:
+            return out
+        except Exception as exc:
+            k = len(out)
+            _name_task(exc, None, tasks[k] if k < len(tasks) else None, first + k, total)
+            raise
+
+
+def _name_task(exc, fn, task, i, total):
+    """Add to ``exc`` a note naming the failed task: its index and its parameters."""
+    if getattr(exc, "_pinsym_task_named", False):
+        return
+    what = f" ({fn.__module__}.{fn.__qualname__})" if fn is not None and hasattr(fn, "__qualname__") else ""
+    exc.add_note(f"pinsym: raised by task {i} of {total}{what}, parameters: {describe_task(task)}")
+    try:
+        exc._pinsym_task_named = True
+    except AttributeError:      # an exception type with __slots__
+        pass
+
+
+def describe_task(task, width=400) -> str:
+    """A short text of a task's plain data: arrays by shape and dtype, long texts cut.
+
+    Parameters
+    ----------
+    task : object
+        A task of :func:`map_tasks` (tuples, lists and dicts of numbers, strings, arrays).
+    width : int
+        Longest text returned.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> describe_task((np.zeros((3, 3)), (0, 2), 1.5, "tau_p"))
+    "(<3x3 float64 array>, (0, 2), 1.5, 'tau_p')"
+    """
+    def text(x, depth=0):
+        if hasattr(x, "shape") and hasattr(x, "dtype"):
+            return f"<{'x'.join(map(str, x.shape))} {x.dtype} {'sparse ' if hasattr(x, 'nnz') else ''}array>"
+        if depth > 3:
+            return "..."
+        if isinstance(x, tuple):
+            inner = ", ".join(text(y, depth + 1) for y in x[:12]) + (", ..." if len(x) > 12 else "")
+            return f"({inner}{',' if len(x) == 1 else ''})"
+        if isinstance(x, list):
+            return "[" + ", ".join(text(y, depth + 1) for y in x[:12]) + (", ..." if len(x) > 12 else "") + "]"
+        if isinstance(x, dict):
+            return "{" + ", ".join(f"{k!r}: {text(v, depth + 1)}" for k, v in list(x.items())[:12]) + "}"
+        return repr(x)
+
+    out = text(task)
+    return out if len(out) <= width else out[:width - 3] + "..."
 
 
 def progress_map(fn, tasks, executor=None, progress=False, what="tasks"):
@@ -221,22 +313,34 @@ def memoised_map(fn, tasks, cache, executor=None, maxsize=256):
 
 
 # ---------------------------------------------------------------------------- private helpers
-def _pool_map(fn, tasks, workers):
+def _pool_map(fn, tasks, workers, first=0, total=None):
     """``fn`` over ``tasks`` on the shared spawn-context pool of at least ``workers``
-    deterministic workers (started now if there is none)."""
+    deterministic workers (started now if there is none); ``first``, ``total``: where these
+    tasks are in the caller's list (for the note of a failed task)."""
+    total = len(tasks) + first if total is None else total
     try:
         pool = _shared_pool(workers)
         # workers are spawned on demand while tasks are submitted: in the deterministic
         # environment, so that a worker started by a later call rounds as the first ones
         with _deterministic_environ():
             futures = [pool.submit(fn, t) for t in tasks]
-        out = [f.result() for f in futures]
+        out = []
+        for k, f in enumerate(futures):
+            try:
+                out.append(f.result())
+            except BrokenProcessPool:
+                raise
+            except Exception as exc:
+                for g in futures[k + 1:]:
+                    g.cancel()
+                _name_task(exc, fn, tasks[k], first + k, total)
+                raise
     except BrokenProcessPool:
         shutdown()
         warnings.warn("pinsym: the process pool broke (a script calling a sweep at its top level "
                       "must guard it by `if __name__ == '__main__':`, or a worker died); evaluating "
                       "in this process", RuntimeWarning, stacklevel=3)
-        return [fn(t) for t in tasks]
+        return [_call(fn, t, first + k, total) for k, t in enumerate(tasks)]
     _POOL["maps"] += 1
     _POOL["tasks"] += len(tasks)
     return out

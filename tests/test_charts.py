@@ -323,10 +323,10 @@ def test_cli_chart_text_json_and_figure(tmp_path):
     (("--x", "c:1:2", "--y", "tau_p:0:2", "--out", "chart.svg"), ".png or .pdf"),
     (("--x", "k:1:2", "--y", "tau_p:0:2"), "x\\[0\\]"),
 ])
-def test_cli_chart_errors_are_one_line(args, match):
+def test_cli_chart_errors_are_one_line(args, match, cli_here):
     import re
 
-    res = _cli("--graph", "path:4", "--pinned", "0", *args)
+    res = cli_here("chart", "--graph", "path:4", "--pinned", "0", *args)
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert re.search(match, res.stderr), res.stderr
 

@@ -361,10 +361,10 @@ def test_cli_suggest_pins_text_and_json():
     assert [s["value"] for s in out["steps"]][0] == pytest.approx(ps.rank_pins(nx.path_graph(6), c=2.0).score[0])
 
 
-def test_cli_suggest_pins_errors():
-    p = _cli("analyze", "--graph", "path:6", "--c", "2", "--suggest-pins", "9")
+def test_cli_suggest_pins_errors(cli_here):
+    p = _cli("analyze", "--graph", "path:6", "--c", "2", "--suggest-pins", "9")     # the console script's exit
     assert p.returncode == 2 and "m: at most n = 6" in p.stderr and "Traceback" not in p.stderr
-    p = _cli("analyze", "--graph", "path:6", "--c", "2")
+    p = cli_here("analyze", "--graph", "path:6", "--c", "2")
     assert p.returncode == 2 and "--pinned: required" in p.stderr
-    p = _cli("analyze", "--graph", "path:6", "--c", "2", "--suggest-pins", "2", "--random", "-1")
+    p = cli_here("analyze", "--graph", "path:6", "--c", "2", "--suggest-pins", "2", "--random", "-1")
     assert p.returncode == 2 and "--random" in p.stderr

@@ -129,3 +129,35 @@ def _exit_in_worker(x):
     if multiprocessing.parent_process() is not None:
         os._exit(3)
     raise SystemExit(x)
+
+
+def _fails_on_two(task):
+    x, label = task
+    if x == 2:
+        raise ParameterError(f"x: two is not allowed, got {x}")
+    return x
+
+
+@pytest.mark.parametrize("where", ["serial", "threads", pytest.param("processes", marks=two_cpus)])
+def test_a_failed_task_says_which_task_and_keeps_its_type(where):
+    import numpy as np
+    from concurrent.futures import ThreadPoolExecutor
+
+    tasks = [(0, "a"), (1, "b"), (2, np.zeros((4, 4))), (3, "d")]
+    if where == "threads":
+        with ThreadPoolExecutor(2) as pool, pytest.raises(ParameterError, match="two is not allowed") as info:
+            map_tasks(_fails_on_two, tasks, executor=pool)
+    else:
+        with pytest.raises(ParameterError, match="two is not allowed") as info:
+            map_tasks(_fails_on_two, tasks, executor=where)
+    notes = getattr(info.value, "__notes__", [])
+    assert any("task 2 of 4" in n and "<4x4 float64 array>" in n for n in notes), notes
+
+
+def test_describe_task_is_short():
+    import numpy as np
+    import scipy.sparse as sp
+
+    assert parallel.describe_task({"L": sp.eye(5, format="csr"), "c": 2.0}) == "{'L': <5x5 float64 sparse array>, 'c': 2.0}"
+    assert len(parallel.describe_task(tuple(range(1000)), width=50)) <= 50
+    assert parallel.describe_task((np.arange(3),)) == "(<3 int64 array>,)"
