@@ -192,9 +192,13 @@ class Modes:
     matrix of condition number above :data:`MODES_MAX_COND` (a defective ``L``).
     """
 
-    def __init__(self, theta, V, Vi):
+    def __init__(self, theta, V, Vi, symmetric=False):
         self.theta, self.V, self.Vi = theta, V, Vi
         self.n = V.shape[0]
+        #: ``L`` symmetric (``theta`` real ``>= 0``, ``V`` orthogonal): every eigenvalue of a
+        #: block ``[M(w)^{-1}]_SS`` then lies in the closed fourth quadrant (see
+        #: :func:`pinsym.design` on the lowest useful frequency)
+        self.symmetric = symmetric
 
     @classmethod
     def of(cls, kit):
@@ -204,7 +208,7 @@ class Modes:
         L = np.diag(kit.k) - A
         if np.array_equal(L, L.T):
             theta, V = np.linalg.eigh(L)
-            return cls(theta.astype(complex), V, V.T)
+            return cls(theta.astype(complex), V, V.T, symmetric=True)
         theta, V = np.linalg.eig(L)
         cond = np.linalg.cond(V)
         if not np.isfinite(cond) or cond > MODES_MAX_COND:

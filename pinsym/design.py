@@ -111,6 +111,9 @@ COARSE = 4
 #: comes within ``max(NEAR, 2 x its change over the interval)`` of 0 for a modulus ``|g|``
 #: (the moduli are smooth in ``log w``: a coarse step is a factor 1.06 in ``w``).
 NEAR = 0.1
+#: Coarse points per band of the top-down sweep of a symmetric network (:meth:`_Design._margin`):
+#: about 0.65 of a decade of the grid.
+BAND = 24
 #: Pinned sets per executor task when many unrelated sets' delay margins are spread over an
 #: executor (:func:`evaluate_pin_sets`, the exhaustive search): about 0.2-1.5 s of sweeps on
 #: the karate club (sets of 1-5 nodes, 2-30 ms each).
@@ -772,10 +775,37 @@ class _Design:
     def _margin(self, S):
         """The first crossing of ``S``: the sorted moduli of ``c G_S`` on every
         :data:`COARSE`-th point of the grid, then on every point of the coarse intervals where
-        a modulus comes near ``1 / c`` (see :data:`NEAR`), then Brent on each sign change."""
+        a modulus comes near ``1 / c`` (see :data:`NEAR`), then Brent on each sign change.
+
+        For a symmetric ``L`` (and ``tau_r = 0``) the grid is swept from the top down, a band
+        of :data:`BAND` coarse points at a time, and stops below ``pi / tau`` once a crossing
+        of delay ``tau`` is found: no crossing at a lower frequency comes sooner.  (Every
+        ``x^H G_S(w) x = sum_k |v_k^T x|^2 / (j w + theta_k)`` with ``theta_k >= 0`` lies in
+        the closed fourth quadrant, so do the eigenvalues ``g`` of ``G_S``, and a crossing at
+        ``w`` has ``w tau = arg(-1 / (c g)) in [pi, 3 pi / 2]`` modulo ``2 pi``.)"""
         self.evaluations += 1
         nw = len(self.ws)
         coarse = np.unique(np.append(np.arange(0, nw, COARSE), nw - 1))
+        red = _Reduced(self.kit, "tau_p", S, self.modes)
+        if self.modes is None or not self.modes.symmetric:
+            return self._first(tuple(sorted(S)), self._band(S, red, coarse))
+        found, hi = [], coarse.size
+        while hi > 1:
+            lo = max(hi - BAND, 0)
+            if found:               # only frequencies from pi / tau up can still come first
+                w_cut = np.pi / found[0][0] * (1 - 1e-12)
+                lo = max(lo, int(np.searchsorted(self.ws[coarse], w_cut, side="right")) - 1)
+            if lo >= hi - 1:
+                break
+            found = sorted(found + self._band(S, red, coarse[lo:hi]))
+            if found and self.ws[coarse[lo]] <= np.pi / found[0][0]:
+                break
+            hi = lo + 1             # the next band shares its top point with this one's bottom
+        return self._first(tuple(sorted(S)), found[:1])
+
+    def _band(self, S, red, coarse):
+        """:meth:`_margin` on the grid between the coarse points ``coarse``: the first crossing
+        there, as ``[(tau, omega, iterations)]`` (``[]`` if none)."""
         mc = self._moduli(S, coarse)
         f = self.net.c * mc - 1
         near = (np.sign(f[1:]) != np.sign(f[:-1])) | (np.minimum(abs(f[1:]), abs(f[:-1]))
@@ -786,9 +816,7 @@ class _Design:
         rows = np.concatenate([coarse, fine])
         mods = np.concatenate([mc, self._moduli(S, fine)]) if fine.size else mc
         order = np.argsort(rows)
-        red = _Reduced(self.kit, "tau_p", S, self.modes)
-        found = red.crossings(self.ws[rows[order]], mods[order], first=True, vectors=False)
-        return self._first(tuple(sorted(S)), found)
+        return red.crossings(self.ws[rows[order]], mods[order], first=True, vectors=False)
 
     def _moduli(self, S, rows):
         if len(rows) == 0:

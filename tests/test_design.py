@@ -300,6 +300,30 @@ def test_many_sets_spread_over_an_executor_give_the_serial_margins(monkeypatch):
         assert _close(v, m.value)
 
 
+def test_the_top_down_sweep_of_a_symmetric_network_is_the_full_sweep():
+    # undirected: every eigenvalue of G_S(w) = [(j w I + L)^-1]_SS lies in the closed fourth
+    # quadrant (checked here at random frequencies of a weighted graph), so a crossing at w
+    # has w tau in [pi, 3 pi / 2] and the sweep stops below pi / tau once it has a crossing;
+    # the margins are those of the full sweep, bit for bit, on sets of 1-5 nodes
+    from pinsym import design
+
+    G = nx.karate_club_graph()
+    rng = np.random.default_rng(11)
+    L = nx.laplacian_matrix(G, weight="weight").toarray()
+    for w in rng.uniform(1e-3, 10, 5):
+        S = rng.choice(34, size=4, replace=False)
+        g = np.linalg.eigvals(np.linalg.inv(1j * w * np.eye(34) + L)[np.ix_(S, S)])
+        assert (g.real >= -1e-12 * abs(g)).all() and (g.imag <= 1e-12 * abs(g)).all()
+    for c in (0.5, 4.0):
+        net = design._network(G, c, None, None, None)
+        top, full = design._Design(net, "delay_margin"), design._Design(net, "delay_margin")
+        assert top.modes.symmetric
+        full.modes.symmetric = False
+        for _ in range(12):
+            S = rng.choice(34, size=int(rng.integers(1, 6)), replace=False).tolist()
+            assert top.value(S) == full.value(S), (c, S)
+
+
 def test_plotting_pin_ranking():
     import matplotlib
 
