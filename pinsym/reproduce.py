@@ -168,7 +168,7 @@ CANONICAL_PARAMETERS = {
     "07-claims-audit": {"ENSEMBLE_SIZE": 12, "SEED": 0},
     "08-choosing-pinned-nodes": {
         "N": 100, "P_EDGE": 0.03, "GRAPH_SEED": 0, "C_PAPER": 4.0, "KARATE_WEIGHTED": False, "C_KARATE": 1.5,
-        "TOP": 5, "REGRET_C": [0.5, 1.0, 2.0, 4.0, 8.0], "M_MAX": 5, "EXHAUSTIVE_MAX": 2, "N_RANDOM": 100,
+        "TOP": 5, "REGRET_C": [0.5, 1.0, 2.0, 4.0, 8.0], "M_MAX": 5, "EXHAUSTIVE_MAX": 2, "N_RANDOM": 1000,
         "SEED": 0, "SMALL_C": {"c": 0.05, "tau_r": 0.1, "tau_p": 0.1},
     },
 }

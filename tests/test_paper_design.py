@@ -201,13 +201,15 @@ def test_comparison_orderings_hold(comparison):
     s = comparison
     ex = s.exhaustive
     slack = 1e-9 * ex
-    for name in ("greedy", "lazy greedy", "degree", "best random", "median random"):
+    for name in ("greedy", "lazy greedy", "greedy + exchanges", "degree", "best random", "median random"):
         assert (s.values(name) <= ex + slack).all(), (name, s.values(name), ex)
+    # the exchanges start from the greedy's set (or better) and only ever raise the margin
+    assert (s.values("greedy + exchanges") >= s.greedy.values - slack).all()
     assert s.greedy.values[0] == pytest.approx(ex[0], rel=1e-12)        # one node: the greedy is exact
     assert (s.random_median <= s.random_best).all()
     assert (s.greedy_gap >= -slack).all() and s.exhaustive_counts.tolist() == [7, 21, 35]
     assert s.greedy_certified.all() and s.lazy_certified.all() and s.exhaustive_certified.all()
-    assert s.degree_certified.all() and s.random_certified.all()
+    assert s.degree_certified.all() and s.random_certified.all() and s.exchanged_certified.all()
 
 
 def test_exhaustive_equals_select_pins_and_margins_from_scratch(comparison):
@@ -229,6 +231,11 @@ def test_baselines_equal_margins_from_scratch(comparison):
         assert v == pytest.approx(march(T, S, C), rel=1e-9)
     for S, v in zip(s.greedy.sets, s.greedy.values):
         assert v == pytest.approx(march(T, S, C), rel=1e-9)
+    # the library's default selection, size by size: select_pins itself, and the march
+    for m, x in zip(s.ms, s.exchanged):
+        lib = ps.select_pins(T, int(m), c=C, certify=False)
+        assert x.nodes == lib.nodes and x.final_value == lib.final_value
+        assert x.final_value == pytest.approx(march(T, x.nodes, C), rel=1e-9)
 
 
 def test_random_baseline_is_its_draws(comparison):
@@ -260,6 +267,15 @@ def test_comparison_beyond_the_exhaustive_sizes():
     assert np.isnan(s.exhaustive[1]) and s.exhaustive_sets == ((2,),) and s.sets("exhaustive")[1] == ()
     assert np.isnan(s.greedy_gap[1]) and not s.exhaustive_certified.any()
     assert s.random_best[1] == pytest.approx(max(march(T, S, C) for S in [s.random_sets[1]]), rel=1e-9)
+
+
+def test_comparison_speaks_the_graphs_labels():
+    # the per-size selections run on the network's plain data (indices) and come back in labels
+    L = nx.relabel_nodes(T, {u: f"n{u}" for u in T})
+    s = pd.compare_selections(L, 2, c=C, n_random=5, exhaustive_max=1, certify=False)
+    lib = ps.select_pins(L, 2, c=C, certify=False)
+    assert s.exchanged[-1].nodes == lib.nodes and all(u.startswith("n") for u in s.sets("greedy + exchanges")[1])
+    assert [(a, b) for a, b, _ in s.exchanged[-1].swaps] == [(a, b) for a, b, _ in lib.swaps]
 
 
 @pytest.mark.parametrize("kwargs, error, match", [

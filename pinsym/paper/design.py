@@ -69,10 +69,11 @@ import numpy as np
 
 from .. import _validate as _v
 from .._repr import short_repr
-from ..design import (EXHAUSTIVE_MAX_SETS, HEURISTICS, OBJECTIVES, PinRanking, PinSelection, evaluate_pin_sets,
-                      rank_pins, select_pins)
+from ..design import (EXHAUSTIVE_MAX_SETS, HEURISTICS, OBJECTIVES, PinRanking, PinSelection, _spec,
+                      evaluate_pin_sets, rank_pins, select_pins)
 from ..errors import ParameterError, PinnedSetError
 from ..model import PinnedNetwork
+from ..parallel import map_tasks
 
 if TYPE_CHECKING:
     from collections.abc import Iterable, Sequence
@@ -651,6 +652,11 @@ class SelectionComparison:
         their sets are certified here, once each).
     greedy_certified, lazy_certified : ndarray of bool
         Whether the engine's root counts certify the value of each of their sets.
+    exchanged : tuple of PinSelection
+        :func:`pinsym.select_pins` with its defaults at each size (the greedy, then the
+        exchanges of a selected node for an unselected one within its budget): the library's
+        own answer, one selection per size, uncertified (certified here).
+    exchanged_certified : ndarray of bool
     exhaustive_max : int
         The largest size searched exhaustively.
     exhaustive_sets : tuple of tuple
@@ -687,6 +693,8 @@ class SelectionComparison:
     lazy: PinSelection
     greedy_certified: np.ndarray
     lazy_certified: np.ndarray
+    exchanged: tuple
+    exchanged_certified: np.ndarray
     exhaustive_max: int
     exhaustive_sets: tuple
     exhaustive: np.ndarray
@@ -707,11 +715,13 @@ class SelectionComparison:
     __repr__ = short_repr
 
     #: The methods in the order of :meth:`table` and :meth:`plot`.
-    METHODS = ("greedy", "lazy greedy", "exhaustive", "degree", "best random", "median random")
+    METHODS = ("greedy", "lazy greedy", "greedy + exchanges", "exhaustive", "degree", "best random",
+               "median random")
 
     def values(self, method):
         """The objective of ``method`` (one of :attr:`METHODS`) at each size."""
-        table = {"greedy": self.greedy.values, "lazy greedy": self.lazy.values, "exhaustive": self.exhaustive,
+        table = {"greedy": self.greedy.values, "lazy greedy": self.lazy.values,
+                 "greedy + exchanges": [x.final_value for x in self.exchanged], "exhaustive": self.exhaustive,
                  "degree": self.degree, "best random": self.random_best, "median random": self.random_median}
         if method not in table:
             raise ParameterError(f"method: expected one of {list(table)}, got {method!r}")
@@ -720,6 +730,7 @@ class SelectionComparison:
     def sets(self, method):
         """The pinned set of ``method`` at each size (``()`` where it was not run)."""
         table = {"greedy": self.greedy.sets, "lazy greedy": self.lazy.sets,
+                 "greedy + exchanges": tuple(x.nodes for x in self.exchanged),
                  "exhaustive": self.exhaustive_sets + ((),) * (len(self.ms) - len(self.exhaustive_sets)),
                  "degree": self.degree_sets, "best random": self.random_sets}
         if method not in table:
@@ -770,12 +781,13 @@ class SelectionComparison:
                   "degree": ("--", COLORS["simulation"], "s", "largest degree"),
                   "lazy greedy": ("-.", COLORS["limit"], "x", "lazy greedy"),
                   "greedy": ("-", COLORS["estimate"], "o", "greedy (full)"),
+                  "greedy + exchanges": ("-", COLORS["exact"], "D", "greedy + exchanges (select_pins)"),
                   "exhaustive": ("none", COLORS["exact"], "*", f"exhaustive (m <= {self.exhaustive_max})")}
         for k, (ls, colour, mk, text) in styles.items():
             y = self.values(k)
             ok = np.isfinite(y)
             ax.plot(ms[ok], y[ok], ls=ls, color=colour, marker=mk or None, ms=9 if mk == "*" else 5,
-                    mfc="none" if mk in ("o", "s") else colour, label=text, zorder=4 if k == "exhaustive" else 3)
+                    mfc="none" if mk in ("o", "s", "D") else colour, label=text, zorder=4 if k == "exhaustive" else 3)
         ax.set_xticks(ms)
         ax.set_xlabel("pinned nodes $m$")
         ax.set_ylabel("exact delay margin $\\tau_p$" if self.objective == "delay_margin"
@@ -791,7 +803,7 @@ class SelectionComparison:
                 v = self.values(k)[i]
                 if np.isfinite(v):
                     out[f"{prefix}m = {int(m)}: {k}"] = float(v)
-            for k in ("greedy", "exhaustive"):
+            for k in ("greedy", "greedy + exchanges", "exhaustive"):
                 s = self.sets(k)[i]
                 if s:
                     out[f"{prefix}m = {int(m)}: {k} set"] = _set_text(s)
@@ -802,11 +814,12 @@ def compare_selections(net_or_graph: PinnedNetwork | nx.Graph, m_max: int = 5, *
                        tau_r: float | None = None, tau_p: float | None = None, objective: str = "delay_margin",
                        n_random: int = 1000, seed: int = 0, exhaustive_max: int = 2,
                        max_sets: int = EXHAUSTIVE_MAX_SETS, certify: bool = True,
-                       weight: str | None = "weight") -> SelectionComparison:
+                       weight: str | None = "weight", executor: object = None) -> SelectionComparison:
     """Greedy (full and lazy) against exhaustive search, the degree rule and the best of random sets.
 
     For each size ``m = 1 .. m_max``: :func:`pinsym.select_pins` greedy with ``lazy=False``
-    and with ``lazy=True`` (one run each, the sets after each step); every set of size
+    and with ``lazy=True`` (one run each, the sets after each step), and with its defaults
+    (greedy and exchanges, one run per size); every set of size
     ``<= exhaustive_max`` (:func:`pinsym.evaluate_pin_sets`, one shared sweep); the ``m``
     nodes of largest degree; ``n_random`` random sets (:func:`random_sets`, one
     :func:`numpy.random.default_rng` ``(seed)`` for all sizes in turn).  A random set of a
@@ -836,6 +849,9 @@ def compare_selections(net_or_graph: PinnedNetwork | nx.Graph, m_max: int = 5, *
         Certify the reported sets' values by root counts.
     weight : str or None
         Edge attribute of a graph's weights.
+    executor : Executor, "serial", "processes" or None
+        Where the many sets' margins (:func:`pinsym.evaluate_pin_sets`) and the per-size
+        selections run (:func:`pinsym.parallel.map_tasks`); the numbers do not depend on it.
 
     Returns
     -------
@@ -857,9 +873,9 @@ def compare_selections(net_or_graph: PinnedNetwork | nx.Graph, m_max: int = 5, *
     >>> s.greedy.sets, s.exhaustive_sets, [round(float(x), 6) for x in s.greedy_gap]
     (((2,), (2, 4)), ((2,), (1, 4)), [0.0, 0.28823])
     >>> print(s.table())
-    m | greedy  | lazy greedy | exhaustive | degree  | best random | median random
-    1 | 6.92409 | 6.92409     | 6.92409    | 6.92409 | 6.92409     | 2.7392
-    2 | 3.34646 | 3.34646     | 3.63469    | 2.60205 | 3.34845     | 1.89357
+    m | greedy  | lazy greedy | greedy + exchanges | exhaustive | degree  | best random | median random
+    1 | 6.92409 | 6.92409     | 6.92409            | 6.92409    | 6.92409 | 6.92409     | 2.7392
+    2 | 3.34646 | 3.34646     | 3.63469            | 3.63469    | 2.60205 | 3.34845     | 1.89357
     """
     objective = _v.choice("objective", objective, OBJECTIVES)
     net = _as_network(net_or_graph, c, tau_r, tau_p, weight)
@@ -892,7 +908,7 @@ def compare_selections(net_or_graph: PinnedNetwork | nx.Graph, m_max: int = 5, *
     tables, ex_sets, ex_vals, counts = {}, [], nan.copy(), np.zeros(m_max, dtype=int)
     for k in range(1, exhaustive_max + 1):
         sets = list(itertools.combinations(labels, k))
-        vals, _ = evaluate_pin_sets(net, sets, certify=False, **kw)
+        vals, _ = evaluate_pin_sets(net, sets, certify=False, executor=executor, **kw)
         tables[k] = dict(zip(sets, vals.tolist()))
         b = _first_max(vals)
         ex_sets.append(sets[b])
@@ -904,29 +920,40 @@ def compare_selections(net_or_graph: PinnedNetwork | nx.Graph, m_max: int = 5, *
     # random sets
     rng = np.random.default_rng(seed)
     r_sets, r_best, r_median, r_values, r_distinct = [], nan.copy(), nan.copy(), [], np.zeros(m_max, dtype=int)
+    draws = [random_sets(labels, int(m), n_random, rng) for m in ms]
+    # the distinct draws of the sizes not searched exhaustively, evaluated together (one map
+    # of many sets keeps an executor's workers busy)
+    todo = sorted({s for m, d in zip(ms, draws) if int(m) not in tables for s in d},
+                  key=lambda s: (len(s), [labels.index(u) for u in s]))
+    if todo:
+        vals, _ = evaluate_pin_sets(net, todo, certify=False, executor=executor, **kw)
+        for s, v in zip(todo, vals.tolist()):
+            tables.setdefault(len(s), {})[s] = v
     for i, m in enumerate(ms):
-        draws = random_sets(labels, int(m), n_random, rng)
-        distinct = sorted(set(draws), key=lambda s: [labels.index(u) for u in s])
-        if int(m) in tables:
-            value = tables[int(m)]
-        else:
-            vals, _ = evaluate_pin_sets(net, distinct, certify=False, **kw)
-            value = dict(zip(distinct, vals.tolist()))
-        v = np.array([value[s] for s in draws], dtype=float)
+        value = tables[int(m)]
+        distinct = set(draws[i])
+        v = np.array([value[s] for s in draws[i]], dtype=float)
         b = _first_max(v)
-        r_sets.append(draws[b])
+        r_sets.append(draws[i][b])
         r_best[i] = v[b]
         r_median[i] = float(np.median(v))
         r_values.append(v)
         r_distinct[i] = len(distinct)
+    # select_pins with its defaults (greedy + exchanges), one selection per size
+    spec = _spec(net, ())
+    # the two smallest first (the default executor times them here), then the largest first
+    order = sorted(ms.tolist())[:2] + sorted(ms.tolist())[2:][::-1]
+    runs = dict(zip(order, map_tasks(_select_task, [(spec, int(m), objective) for m in order], executor)))
+    exchanged = tuple(_relabel(runs[int(m)], labels) for m in ms)
     # the reported sets, each distinct one certified once
-    groups = (greedy.sets, lazy.sets, tuple(ex_sets), deg_sets, tuple(r_sets))
+    groups = (greedy.sets, lazy.sets, tuple(x.nodes for x in exchanged), tuple(ex_sets), deg_sets, tuple(r_sets))
     ok = _certify_sets(net, [s for g in groups for s in g], labels, certify, kw)
-    (g_cert, l_cert, ex_cert, deg_ok, r_cert) = (
+    (g_cert, l_cert, x_cert, ex_cert, deg_ok, r_cert) = (
         np.array([ok[_key(s, labels)] for s in g] + [False] * (m_max - len(g)), dtype=bool) for g in groups)
     return SelectionComparison(
         objective=objective, c=float(net.c), tau_r=float(net.tau_r), tau_p=float(net.tau_p), ms=ms, greedy=greedy,
-        lazy=lazy, greedy_certified=g_cert, lazy_certified=l_cert, exhaustive_max=exhaustive_max,
+        lazy=lazy, greedy_certified=g_cert, lazy_certified=l_cert, exchanged=exchanged, exchanged_certified=x_cert,
+        exhaustive_max=exhaustive_max,
         exhaustive_sets=tuple(ex_sets), exhaustive=ex_vals, exhaustive_certified=ex_cert, exhaustive_counts=counts,
         degree_sets=deg_sets, degree=np.asarray(deg_vals, dtype=float), degree_certified=deg_ok, n_random=n_random,
         seed=seed, random_sets=tuple(r_sets), random_best=r_best, random_certified=r_cert, random_median=r_median,
@@ -1159,6 +1186,21 @@ def _as_network(net_or_graph, c, tau_r, tau_p, weight):
     from ..design import _network
 
     return _network(net_or_graph, c, tau_r, tau_p, weight)
+
+
+def _select_task(task):
+    """Executor task: :func:`pinsym.select_pins` with its defaults (uncertified) for one size."""
+    from ..boundaries import _from_spec
+
+    spec, m, objective = task
+    return select_pins(_from_spec(spec), m, objective=objective, certify=False)
+
+
+def _relabel(sel, labels):
+    """A selection made on the network's plain-data spec (nodes by index) in ``labels``."""
+    lab = lambda s: tuple(labels[i] for i in s)  # noqa: E731
+    return dataclasses.replace(sel, nodes=lab(sel.index), sets=tuple(lab(s) for s in sel.sets),
+                               swaps=tuple((labels[a], labels[b], v) for a, b, v in sel.swaps))
 
 
 def _key(s, labels):
