@@ -126,6 +126,12 @@ def map_tasks(fn, tasks, executor=None):
     >>> map_tasks(abs, [-1, 2, -3], executor="serial")
     [1, 2, 3]
     """
+    return _map(fn, tasks, executor)
+
+
+def _map(fn, tasks, executor, tick=None):
+    """:func:`map_tasks`; ``tick(1)`` after each result in order (a progress bar)."""
+    tick = tick or (lambda k: None)
     tasks = list(tasks)
     if getattr(multiprocessing.current_process(), "_inheriting", False):
         # a spawned worker re-running an unguarded script: stop it here (the parent then
@@ -134,13 +140,13 @@ def map_tasks(fn, tasks, executor=None):
                           "guard the script's top level with `if __name__ == '__main__':`")
     if isinstance(executor, str):
         if executor == "serial":
-            return _serial(fn, tasks)
+            return _serial(fn, tasks, tick)
         if executor == "processes":
-            return _pool_map(fn, tasks, max(2, min(os.cpu_count() or 1, len(tasks))))
+            return _pool_map(fn, tasks, max(2, min(os.cpu_count() or 1, len(tasks))), tick=tick)
         raise ParameterError(f"executor: expected an Executor, None, 'serial' or 'processes', got {executor!r}")
     if executor is not None:
         executor = _as_executor(executor)
-        return _collect(executor.map(fn, tasks), tasks)
+        return _collect(executor.map(fn, tasks), tasks, tick=tick)
     may_pool = (os.cpu_count() or 1) >= 2 and multiprocessing.parent_process() is None
     out, seconds = [], []
     for i, task in enumerate(tasks):
@@ -150,10 +156,11 @@ def map_tasks(fn, tasks, executor=None):
             cost = (POOL_DISPATCH_SECONDS + POOL_TASK_SECONDS * (len(tasks) - i) if live >= workers
                     else POOL_STARTUP_SECONDS)
             if workers >= 2 and min(seconds) * (len(tasks) - i) > workers / (workers - 1) * cost:
-                return out + _pool_map(fn, tasks[i:], max(workers, live), first=i, total=len(tasks))
+                return out + _pool_map(fn, tasks[i:], max(workers, live), first=i, total=len(tasks), tick=tick)
         t0 = time.perf_counter()
         out.append(_call(fn, task, i, len(tasks)))
         seconds.append(time.perf_counter() - t0)
+        tick(1)
     return out
 
 
@@ -168,8 +175,13 @@ def _as_executor(executor):
     return executor
 
 
-def _serial(fn, tasks):
-    return [_call(fn, t, i, len(tasks)) for i, t in enumerate(tasks)]
+def _serial(fn, tasks, tick=None):
+    out = []
+    for i, t in enumerate(tasks):
+        out.append(_call(fn, t, i, len(tasks)))
+        if tick is not None:
+            tick(1)
+    return out
 
 
 def _call(fn, task, i, total):
@@ -180,7 +192,7 @@ def _call(fn, task, i, total):
         raise
 
 
-def _collect(results, tasks, first=0, total=None):
+def _collect(results, tasks, first=0, total=None, tick=None):
     """The results of an executor's ``map``, in order; a failed task's exception says which
     task it was (:func:`_name_task`)."""
     total = len(tasks) + first if total is None else total
@@ -189,6 +201,8 @@ def _collect(results, tasks, first=0, total=None):
     while True:
         try:
             out.append(next(it))
+            if tick is not None:
+                tick(1)
         except StopIteration:
             return out
         except Exception as exc:
@@ -248,11 +262,8 @@ def describe_task(task, width=400) -> str:
 
 
 def progress_map(fn, tasks, executor=None, progress=False, what="tasks"):
-    """:func:`map_tasks`, with a progress bar (tqdm, stderr) over the tasks when ``progress``.
-
-    With a bar the tasks are handed over in chunks of one per worker, so that the bar moves
-    while the executor still runs them side by side; results stay in task order.
-    """
+    """:func:`map_tasks`, with a progress bar (tqdm, stderr) over the tasks when ``progress``:
+    it advances as each result arrives, in task order, wherever the tasks run."""
     tasks = list(tasks)
     if not progress or not tasks:
         return map_tasks(fn, tasks, executor)
@@ -260,14 +271,8 @@ def progress_map(fn, tasks, executor=None, progress=False, what="tasks"):
 
     from tqdm.auto import tqdm
 
-    chunk = 1 if executor in (None, "serial") else max(1, os.cpu_count() or 1)
-    out = []
     with tqdm(total=len(tasks), desc=what, leave=False, file=sys.stderr) as bar:
-        for a in range(0, len(tasks), chunk):
-            part = tasks[a:a + chunk]
-            out += map_tasks(fn, part, executor if executor is not None else "serial")
-            bar.update(len(part))
-    return out
+        return _map(fn, tasks, executor, tick=bar.update)
 
 
 def memoised_map(fn, tasks, cache, executor=None, maxsize=256):
@@ -313,7 +318,7 @@ def memoised_map(fn, tasks, cache, executor=None, maxsize=256):
 
 
 # ---------------------------------------------------------------------------- private helpers
-def _pool_map(fn, tasks, workers, first=0, total=None):
+def _pool_map(fn, tasks, workers, first=0, total=None, tick=None):
     """``fn`` over ``tasks`` on the shared spawn-context pool of at least ``workers``
     deterministic workers (started now if there is none); ``first``, ``total``: where these
     tasks are in the caller's list (for the note of a failed task)."""
@@ -328,6 +333,8 @@ def _pool_map(fn, tasks, workers, first=0, total=None):
         for k, f in enumerate(futures):
             try:
                 out.append(f.result())
+                if tick is not None:
+                    tick(1)
             except BrokenProcessPool:
                 raise
             except Exception as exc:

@@ -161,3 +161,36 @@ def test_describe_task_is_short():
     assert parallel.describe_task({"L": sp.eye(5, format="csr"), "c": 2.0}) == "{'L': <5x5 float64 sparse array>, 'c': 2.0}"
     assert len(parallel.describe_task(tuple(range(1000)), width=50)) <= 50
     assert parallel.describe_task((np.arange(3),)) == "(<3 int64 array>,)"
+
+
+@pytest.mark.parametrize("where", ["serial", None, "threads"])
+def test_progress_bar_counts_every_task_wherever_they_run(where, monkeypatch):
+    from concurrent.futures import ThreadPoolExecutor
+
+    import tqdm.auto
+
+    seen = []
+
+    class Bar:
+        def __init__(self, total, desc, **kw):
+            self.total, self.desc, self.n = total, desc, 0
+            seen.append(self)
+
+        def update(self, k):
+            self.n += k
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+    monkeypatch.setattr(tqdm.auto, "tqdm", Bar)
+    tasks = list(range(-5, 5))
+    if where == "threads":
+        with ThreadPoolExecutor(2) as pool:
+            out = parallel.progress_map(abs, tasks, pool, progress=True, what="numbers")
+    else:
+        out = parallel.progress_map(abs, tasks, where, progress=True, what="numbers")
+    assert out == [abs(t) for t in tasks]
+    assert [(b.desc, b.total, b.n) for b in seen] == [("numbers", 10, 10)]
