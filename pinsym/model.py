@@ -169,7 +169,8 @@ class PinnedNetwork:
             raise LaplacianError("G: the graph has no nodes")
         index = {u: i for i, u in enumerate(nodes)}
         if len(index) != len(nodes):
-            dup = next(u for u in nodes if nodes.count(u) > 1)
+            seen = set()
+            dup = next(u for u in nodes if u in seen or seen.add(u))
             raise ParameterError(f"nodelist: node {dup!r} is listed more than once")
         if weight is not None:
             _check_weights(G, weight)
@@ -186,7 +187,7 @@ class PinnedNetwork:
         if sparse is None:
             sparse = n > 1000
         Lmat = sp.csr_matrix(Lmat) if sparse else Lmat.toarray()
-        pins = []
+        pins, seen = [], set()
         for u in pinned if not isinstance(pinned, (str, bytes)) else [pinned]:
             try:
                 known = u in index
@@ -194,8 +195,9 @@ class PinnedNetwork:
                 known = False
             if not known:
                 raise PinnedSetError(f"pinned: node {u!r} is not in the graph")
-            if index[u] in pins:
+            if index[u] in seen:
                 raise PinnedSetError(f"pinned: node {u!r} is listed more than once")
+            seen.add(index[u])
             pins.append(index[u])
         return cls(Lmat, pins, c, tau_r, tau_p, nodes=nodes)
 
@@ -419,8 +421,12 @@ def _validate_pinned(pinned, n):
             raise PinnedSetError(f"pinned: index {p} is out of range 0..{n - 1}")
         out.append(p)
     if len(set(out)) != len(out):
-        dup = sorted({p for p in out if out.count(p) > 1})
-        raise PinnedSetError(f"pinned: duplicated node index {dup[0]} in {sorted(out)}")
+        counts = {}
+        for p in out:
+            counts[p] = counts.get(p, 0) + 1
+        dup = sorted(p for p, k in counts.items() if k > 1)
+        shown = sorted(out) if len(out) <= 20 else f"{len(out)} indices"
+        raise PinnedSetError(f"pinned: duplicated node index {dup[0]} in {shown}")
     return tuple(sorted(out))
 
 
@@ -478,7 +484,10 @@ def _check_weights(G, weight):
     import math
 
     arrow = "->" if G.is_directed() else "-"
+    plain = (float, int)
     for u, v, w in G.edges(data=weight, default=1.0):
+        if type(w) in plain and w >= 0 and w != math.inf:      # the usual case, at once (NaN fails >= 0)
+            continue
         if isinstance(w, (bool, np.bool_)) or not isinstance(w, numbers.Real):
             raise LaplacianError(f"weight: edge {u!r} {arrow} {v!r} has {weight}={w!r} ({type(w).__name__}); "
                                  "expected a real number >= 0")
