@@ -76,7 +76,7 @@ with warnings.catch_warnings(record=True) as caught:
             vals = [ps.dominant_root(net.replace(tau_p=float(t)), verify=False).value.real for t in taus]
             out.update(value=[float(v) for v in vals], certified=False)
         elif case == "simulate":
-            tr = ps.simulate(net, t_end=100.0)
+            tr = ps.simulate(net, t_end=100.0, store_every=150)      # 101 snapshots of n values
             out.update(value=float(np.abs(tr.x[-1]).max()), certified=None)
     except ps.PinsymError as exc:
         out.update(error=f"{type(exc).__name__}: {str(exc)[:160]}")
