@@ -10,7 +10,7 @@ through :func:`pinsym.parallel.map_tasks`.  It runs in the same run
 
 * in this process (``executor="serial"``: the baseline),
 * on a ``LocalCluster`` of 1 worker process and then of 2 (one thread each, started with
-  :data:`pinsym._env.DETERMINISTIC_ENV`), the cluster's start-up timed apart,
+  :data:`pinsym.parallel.DASK_WORKER_ENVIRON`), the cluster's start-up timed apart,
 
 and checks that the three give the same margins, bit for bit.  The speed-up column is the
 serial time over the cluster's.  A 2-core machine gives at most 2x; the workers' start-up
@@ -23,7 +23,6 @@ import time
 import numpy as np
 
 import pinsym as ps
-from pinsym._env import DETERMINISTIC_ENV
 
 
 def margin(task):
@@ -39,6 +38,7 @@ def main():
     ap.add_argument("--networks", type=int, default=100)
     ap.add_argument("--n", type=int, default=60)
     args = ap.parse_args()
+    import dask
     from dask.distributed import Client, LocalCluster
 
     # seeds 1000 apart: connected_gnp moves to the next seed until a draw is connected
@@ -49,8 +49,9 @@ def main():
     rows = [("this process (serial)", 1, 0.0, t_serial, 1.0, True)]
     for workers in (1, 2):
         t0 = time.perf_counter()
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=50, env=dict(DETERMINISTIC_ENV))
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": ps.parallel.DASK_WORKER_ENVIRON}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=50)
         client = Client(cluster)
         client.run(lambda: __import__("pinsym"))          # import pinsym on every worker
         t_start = time.perf_counter() - t0

@@ -45,10 +45,10 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
-from ._env import _deterministic_environ
+from ._env import DETERMINISTIC_ENV, _deterministic_environ
 from .errors import ParameterError, PinsymError
 
-__all__ = ["POOL_STARTUP_SECONDS", "POOL_DISPATCH_SECONDS", "POOL_TASK_SECONDS", "map_tasks", "memoised_map", "progress_map",
+__all__ = ["POOL_STARTUP_SECONDS", "POOL_DISPATCH_SECONDS", "POOL_TASK_SECONDS", "DASK_WORKER_ENVIRON", "map_tasks", "memoised_map", "progress_map",
            "pool_status", "shutdown", "describe_task"]
 
 #: What a process pool costs before it computes anything, in seconds: spawning the workers,
@@ -67,6 +67,15 @@ POOL_STARTUP_SECONDS = 6.0
 #: 0.5 ms a task); these are twice that.
 POOL_DISPATCH_SECONDS = 0.005
 POOL_TASK_SECONDS = 0.001
+#: The environment to start ``dask.distributed`` workers with: the deterministic one (one
+#: BLAS thread) and glibc's heap trimmed only above 64 MiB.  Dask's nanny sets
+#: ``MALLOC_TRIM_THRESHOLD_=65536`` by default, which also freezes glibc's mmap threshold:
+#: every array above 128 KiB is then mapped and unmapped anew, and pinsym's tasks ran 1.3-1.5x
+#: slower in a worker than in this process (12 delay margins of n = 60: 18.2 s against
+#: 13.8 s in a plain process with that variable, 13.9 s with 64 MiB).  Use it as
+#: ``dask.config.set({"distributed.nanny.pre-spawn-environ": DASK_WORKER_ENVIRON})`` before
+#: starting a ``LocalCluster``, or export it before ``dask worker``.
+DASK_WORKER_ENVIRON = {**DETERMINISTIC_ENV, "MALLOC_TRIM_THRESHOLD_": str(64 * 1024 * 1024)}
 
 
 def map_tasks(fn, tasks, executor=None):

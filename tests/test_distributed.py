@@ -1,7 +1,8 @@
 """Sweeps, boundaries and pin sets on a ``dask.distributed`` cluster (the ``distributed`` extra).
 
 A ``LocalCluster`` of two worker processes (one thread each, started with
-:data:`pinsym._env.DETERMINISTIC_ENV`, as the notebook kernels and the default pool) runs
+:data:`pinsym.parallel.DASK_WORKER_ENVIRON`: the deterministic environment of the notebook
+kernels and the default pool, and glibc's heap trimmed above 64 MiB) runs
 the same tasks as this process.  The reference is the serial run of each computation: the
 results must be the same numbers, bit for bit, in the same order (every task is
 deterministic plain data), and a failed task must raise its own error naming it.
@@ -26,9 +27,11 @@ distributed = pytest.importorskip("distributed", reason="the 'distributed' extra
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=50,
-                                       env=dict(DETERMINISTIC_ENV))
+    import dask
+
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": parallel.DASK_WORKER_ENVIRON}):
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                           dashboard_address=None, silence_logs=50)
     c = distributed.Client(cluster)
     yield c
     c.close()
@@ -43,9 +46,13 @@ def _tree_net(c):
 def test_the_workers_run_in_the_deterministic_environment(client):
     import os
 
-    names = sorted(DETERMINISTIC_ENV)
+    # (PYTHONHASHSEED: distributed fixes its own, the same in every worker)
+    names = sorted(k for k in parallel.DASK_WORKER_ENVIRON if k != "PYTHONHASHSEED")
     seen = client.run(lambda: [os.getenv(k) for k in names])
-    assert len(seen) == 2 and all(v == [DETERMINISTIC_ENV[k] for k in names] for v in seen.values())
+    want = [str(parallel.DASK_WORKER_ENVIRON[k]) for k in names]
+    assert len(seen) == 2 and all(v == want for v in seen.values())
+    assert set(DETERMINISTIC_ENV) - {"PYTHONHASHSEED"} <= set(names)
+    assert len(set(map(tuple, client.run(lambda: [os.getenv("PYTHONHASHSEED")]).values()))) == 1
 
 
 def test_a_stability_boundary_on_the_cluster_is_the_serial_one(client):
