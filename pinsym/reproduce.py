@@ -94,7 +94,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ._env import (DETERMINISTIC_ENV, FIGURES, FIGURES_ENV, NOTEBOOK_ENV, NOTEBOOKS, ROOT,
-                   deterministic_environment, local_figures)
+                   deterministic_environment, local_figures, write_if_changed)
 from .errors import ParameterError, PinsymError
 
 __all__ = ["ROOT", "NOTEBOOKS", "FIGURES", "RECORD_DIGITS", "DETERMINISTIC_ENV", "CANONICAL", "AUDIT_STEM",
@@ -113,7 +113,7 @@ MISSING = "\u2014"
 #: runs and nbval collects (``notebooks/conftest.py``); only these write into ``figures/``.
 CANONICAL = ("01-gershgorin-delay-bound", "02-single-node-pinning", "03-lambert-w-homogeneous",
              "04-small-pinning-strength", "05-large-pinning-strength", "06-exact-stability-charts",
-             "07-claims-audit", "08-choosing-pinned-nodes")
+             "07-claims-audit", "08-choosing-pinned-nodes", "09-ensembles")
 
 #: The notebook whose record is the audit of the paper's claims: printed as its own table
 #: (:func:`audit_table`), not in the quantity table of :func:`summary_rows`.
@@ -170,6 +170,10 @@ CANONICAL_PARAMETERS = {
         "N": 100, "P_EDGE": 0.03, "GRAPH_SEED": 0, "C_PAPER": 4.0, "KARATE_WEIGHTED": False, "C_KARATE": 1.5,
         "TOP": 5, "REGRET_C": [0.5, 1.0, 2.0, 4.0, 8.0], "M_MAX": 5, "EXHAUSTIVE_MAX": 2, "N_RANDOM": 1000,
         "SEED": 0, "SMALL_C": {"c": 0.05, "tau_r": 0.1, "tau_p": 0.1},
+    },
+    "09-ensembles": {
+        "N": 24, "C": 0.1, "TAU_P": 0.1, "BASE": {"m": 7, "tau_r": 0.1, "mean_degree": 3.4}, "PINNED": [2, 7],
+        "TAU_R": [0.0, 0.1], "MEAN_DEGREE": [3.4, 8.0], "SIZE": 200, "SEED": 0, "EXECUTOR": None,
     },
 }
 
@@ -455,7 +459,7 @@ def record(stem, values, digits=RECORD_DIGITS, directory=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     text = json.dumps({"stem": stem, "significant_digits": int(digits), "values": rounded},
                       indent=1, sort_keys=True, ensure_ascii=False)
-    path.write_text(text + "\n", encoding="utf-8")
+    write_if_changed(path, (text + "\n").encode("utf-8"))
     return rounded
 
 

@@ -29,6 +29,9 @@ they are kept to compare orders of magnitude, never as exact references.
 :mod:`pinsym.paper.design`           which nodes to pin: exact single-pin rankings against the
                                      rules of thumb, greedy against exhaustive, degree and random
                                      sets, Prop. 4's small-c choice (notebook 08)
+:mod:`pinsym.paper.ensembles`        Prop. 4's small-c claims on ensembles of paired random
+                                     graphs: exact decay rates, bands, the fraction of draws
+                                     in which each claim holds (notebook 09)
 ===================================  =======================================================
 
 This layer sits on top of the library: it imports pinsym's engine, the library never imports
@@ -46,7 +49,7 @@ __all__ = ["ER_NETWORK", "FIG_GERSHGORIN", "FIG_SINGLE_REGION", "FIG_SMALL_C", "
            "LARGE_C_DELAY_LIMIT", "PRINTED", "REPRODUCED", "network", "edge_probability",
            "SMALL_C_PARAMETERS", "SmallCPanel", "LargeCPanel", "small_c_panel", "large_c_panel",
            "loglog_slope", "degree_l_network", "MarginRow", "gershgorin_margin_table", "LambertComparison",
-           "lambert_engine_comparison", "charts", "audit", "design"]
+           "lambert_engine_comparison", "charts", "audit", "design", "ensembles"]
 
 #: The Erdos-Renyi network of Sections IV and V: n = 100 nodes, linking probability 0.03.
 #: The paper does not give its instance; pinsym's is :func:`network`, the first connected draw
@@ -129,3 +132,4 @@ from .tables import (LambertComparison, MarginRow, degree_l_network, gershgorin_
 from . import charts  # noqa: E402  (the bounds over the exact charts of notebook 06)
 from . import audit  # noqa: E402  (the audit of the claims, on top of the above)
 from . import design  # noqa: E402  (the choice of the pinned nodes, notebook 08)
+from . import ensembles  # noqa: E402  (Prop. 4's claims on ensembles of random graphs, notebook 09)
