@@ -43,7 +43,7 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-from ._env import FIGURES, local_figures
+from ._env import FIGURES, local_figures, write_if_changed
 from .errors import ParameterError
 
 __all__ = ["FIGURES", "STYLE", "COLORS", "use_style", "save", "show", "png_bytes", "figure_path", "show_saved",
@@ -159,8 +159,10 @@ def save(fig, stem, directory=None):
     directory = Path(directory) if directory is not None else local_figures()
     directory.mkdir(parents=True, exist_ok=True)
     pdf, png = figure_path(stem, "pdf", directory), figure_path(stem, "png", directory)
-    fig.savefig(pdf, metadata=PDF_METADATA)
-    fig.savefig(png, metadata=PNG_METADATA)
+    for path, fmt, meta in ((pdf, "pdf", PDF_METADATA), (png, "png", PNG_METADATA)):
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, metadata=meta)
+        write_if_changed(path, buf.getvalue())     # the same bytes: the file is not touched
     return [pdf, png]
 
 
