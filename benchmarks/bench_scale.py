@@ -134,14 +134,17 @@ def main():
                 if r.get("warnings"):
                     text += f" (warning: {r['warnings'][0]})"
                 cert, secs = r.get("certified"), r["seconds"]
-                done.setdefault(case, []).append((r["n"], secs))
+                done.setdefault(case, []).append((r["n"], secs, cert))
             print(f"| {case} | {r.get('n', n)} | {r.get('build', float('nan')):.1f} | {secs:.1f} | "
                   f"{r.get('maxrss_mib', float('nan')):.0f} | {cert} | {text} |", flush=True)
     print()
     print("| case | growth exponent d log t / d log n |")
     print("| --- | --- |")
     for case, pts in done.items():
-        print(f"| {case} | {fit(pts):.2f} |")
+        if len({c for _, _, c in pts}) > 1:     # certified at some sizes only: not one computation
+            print(f"| {case} | - (certified at some sizes only) |")
+        else:
+            print(f"| {case} | {fit([(n, t) for n, t, _ in pts]):.2f} |")
 
 
 if __name__ == "__main__":
