@@ -173,7 +173,8 @@ CANONICAL_PARAMETERS = {
     },
     "09-ensembles": {
         "N": 24, "C": 0.1, "TAU_P": 0.1, "BASE": {"m": 7, "tau_r": 0.1, "mean_degree": 3.4}, "PINNED": [2, 7],
-        "TAU_R": [0.0, 0.1], "MEAN_DEGREE": [3.4, 8.0], "SIZE": 200, "SEED": 0, "EXECUTOR": None,
+        "TAU_R": [0.0, 0.1], "MEAN_DEGREE": [3.4, 8.0], "DEGREE_TAU_R": [0.0, 0.1], "SIZE": 200, "SEED": 0,
+        "EXECUTOR": None,
     },
 }
 

@@ -162,6 +162,19 @@ def test_ties_within_the_tolerance_are_no_change():
     np.testing.assert_array_equal(s.different_draws(+1), [0.5])   # (k, l) = (0, 1): 2 > 1; (1, 0): 1 + 1e-12 = 1
 
 
+def test_mean_degree_sweeps_at_chosen_delays(ens):
+    # one mean-degree sweep, at a delay of its own: its points are new, the others are the plan's
+    one = pe.prop4_ensembles(N, **dict(PLAN, degree_tau_r=(0.05,)), executor="serial")
+    assert list(one.sweeps) == ["m", "tau_r", "mean_degree, tau_r = 0.05"] and one.points == 5
+    assert [x.claim for x in one.claims][-1] == "smaller mean degree, tau_r = 0.05"
+    for name in ("m", "tau_r"):
+        np.testing.assert_array_equal(one.sweeps[name].rate, ens.sweeps[name].rate)
+    only_zero = pe.prop4_ensembles(N, **dict(PLAN, degree_tau_r=(0.0,)), executor="serial")
+    assert only_zero.points == 4 and list(only_zero.sweeps)[-1] == "mean_degree, tau_r = 0"
+    np.testing.assert_array_equal(only_zero.sweeps["mean_degree, tau_r = 0"].rate,
+                                  ens.sweeps["mean_degree, tau_r = 0"].rate)
+
+
 def test_executors_give_identical_arrays(ens):
     ps.spectrum.cache_clear()                       # or the second run reads the first's kept roots
     with ThreadPoolExecutor(2) as pool:
@@ -202,7 +215,8 @@ def test_record_table_and_plots(ens):
     ({"mean_degree": (4.0, 40.0)}, "^mean_degree"), ({"mean_degree": (0.01, 4.0)}, "^mean_degree"),
     ({"base": {"m": 4, "tau_r": 0.1}}, "^base"), ({"base": {"f": 1.5, "tau_r": 0.1, "mean_degree": 4.0}}, "^base"),
     ({"base": {"m": 40, "tau_r": 0.1, "mean_degree": 4.0}}, "^base"), ({"base": [4, 0.1, 4.0]}, "^base"),
-    ({"executor": "threads"}, "^executor"),
+    ({"executor": "threads"}, "^executor"), ({"degree_tau_r": ()}, "^degree_tau_r"),
+    ({"degree_tau_r": (0.1, 0.0)}, "^degree_tau_r"), ({"degree_tau_r": (-0.1,)}, "^degree_tau_r"),
 ])
 def test_prop4_ensembles_bad_input(kwargs, match):
     args = {"n": N, **PLAN, **kwargs}

@@ -11,7 +11,7 @@ ensembles of random graphs, each draw's exact decay rate against the expansion.
                                     the sparsest ``G(n, p)`` of the plan, so that the denser
                                     graphs drawn from the same seed contain it
 :func:`prop4_ensembles`,            the plan: a base point and one sweep per claim (pinned
-:class:`Prop4Ensembles`             count, ``tau_r``, mean degree at each ``tau_r``), the
+:class:`Prop4Ensembles`             count, ``tau_r``, mean degree at chosen ``tau_r``), the
                                     same ``size`` draws at every point, paired
 :class:`EnsembleSweep`              one parameter's points: exact rates and predictions of
                                     every draw, medians, 10--90 % bands, paired fractions
@@ -469,7 +469,8 @@ class Prop4Ensembles:
     base : dict
         The base point ``m``, ``tau_r``, ``mean_degree`` (nominal) that the sweeps share.
     sweeps : dict of str -> EnsembleSweep
-        ``"m"``, ``"tau_r"`` and ``"mean_degree, tau_r = <t>"`` for each ``tau_r`` of the plan.
+        ``"m"``, ``"tau_r"`` and ``"mean_degree, tau_r = <t>"`` for each ``t`` of the mean-degree
+        sweeps (:func:`prop4_ensembles`' ``degree_tau_r``).
     claims : tuple of ClaimEvidence
         (i) ``"m"``, (ii) ``"tau_r"``, (iii) each mean-degree sweep.
     pin_seed : ndarray of int, shape (size,)
@@ -594,20 +595,20 @@ class Prop4Ensembles:
         ax.invert_yaxis()
         ax.set_xscale("symlog", linthresh=1.0)
         lo, hi = min(float(d.min()) for d in data), max(float(d.max()) for d in data)
-        ax.set_xlim(min(1.8 * lo, -2.0), max(1.8 * hi, 2.0))     # a quarter of a decade beyond the draws
+        ax.set_xlim(min(3.0 * lo, -3.0), max(3.0 * hi, 3.0))     # half a decade beyond the draws
         ax.set_xlabel("paired change of the decay rate, % (> 0: as claimed)")
         return ax
 
 
 def prop4_ensembles(n: int = 24, *, c: float = FIG_SMALL_C["c"], tau_p: float = FIG_SMALL_C["tau_p"],
                     base: dict | None = None, pinned: Sequence[int] = (2, 7), tau_r: Sequence[float] = (0.0, 0.1),
-                    mean_degree: Sequence[float] = (3.4, 8.0), size: int = 200, seed: int = 0,
-                    executor: Executor | str | None = None) -> Prop4Ensembles:
+                    mean_degree: Sequence[float] = (3.4, 8.0), degree_tau_r: Sequence[float] | None = None,
+                    size: int = 200, seed: int = 0, executor: Executor | str | None = None) -> Prop4Ensembles:
     """Proposition 4's small-``c`` claims on ``size`` paired draws of ``G(n, d / (n - 1))`` per point.
 
     The plan: a base point ``(m, tau_r, d)`` and the sweeps through it -- the pinned count ``m``
     along ``pinned``, ``tau_r`` along ``tau_r``, and the nominal mean degree ``d`` along
-    ``mean_degree`` at *every* ``tau_r`` of ``tau_r`` -- the others at the base.  Every draw
+    ``mean_degree`` at each ``tau_r`` of ``degree_tau_r`` -- the others at the base.  Every draw
     ``k`` is the same at every point (see the module's "Pairing"): nested pinned sets, one
     graph seed (:func:`nested_seeds` of the sparsest mean degree), nested graphs.  Each distinct
     point's ``size`` draws are tasks of plain data (:class:`Draw`), computed by
@@ -628,9 +629,13 @@ def prop4_ensembles(n: int = 24, *, c: float = FIG_SMALL_C["c"], tau_p: float = 
     pinned : sequence of int
         The pinned counts of sweep (i), increasing, in ``1 .. n``.
     tau_r : sequence of float
-        The transmission delays of sweep (ii) and of the mean-degree sweeps, increasing, ``>= 0``.
+        The transmission delays of sweep (ii), increasing, ``>= 0``.
     mean_degree : sequence of float
         The nominal mean degrees ``(n - 1) p`` of the sweeps (iii), increasing, in ``(0, n - 1]``.
+    degree_tau_r : sequence of float, optional
+        The transmission delays at which the mean degree is swept, one sweep each, increasing,
+        ``>= 0`` (default: those of ``tau_r``).  A value outside ``tau_r`` and the base adds
+        points of its own.
     size : int
         Draws per point, ``>= 2``.
     seed : int
@@ -665,6 +670,11 @@ def prop4_ensembles(n: int = 24, *, c: float = FIG_SMALL_C["c"], tau_p: float = 
     if ms[-1] > n:
         raise ParameterError(f"pinned: at most n = {n} nodes, got {ms[-1]}")
     taus = [_v.real("tau_r", x, minimum=0.0) for x in _increasing("tau_r", tau_r)]
+    if degree_tau_r is None:
+        degree_taus = list(taus)
+    else:
+        degree_taus = [_v.real("degree_tau_r", x, minimum=0.0)
+                       for x in _increasing("degree_tau_r", degree_tau_r, at_least=1)]
     degrees = [float(x) for x in _increasing("mean_degree", mean_degree)]
     for d in degrees:
         _degree_to_p("mean_degree", d, n)
@@ -679,7 +689,7 @@ def prop4_ensembles(n: int = 24, *, c: float = FIG_SMALL_C["c"], tau_p: float = 
 
     plan = {"m": ("m", ms, [row(m=m) for m in ms], {"tau_r": b["tau_r"], "mean_degree": b["mean_degree"]}),
             "tau_r": ("tau_r", taus, [row(t=t) for t in taus], {"m": b["m"], "mean_degree": b["mean_degree"]})}
-    for t in taus:
+    for t in degree_taus:
         plan[f"mean_degree, tau_r = {t:g}"] = ("mean_degree", degrees, [row(t=t, d=d) for d in degrees],
                                               {"m": b["m"], "tau_r": t})
     unique = list(dict.fromkeys(task for _par, _vals, rows, _fix in plan.values() for r in rows for task in r))
@@ -727,7 +737,7 @@ def _degree_to_p(name, d, n):
     return d / (n - 1)
 
 
-def _increasing(name, values):
+def _increasing(name, values, at_least=2):
     if isinstance(values, (str, bytes)):
         raise ParameterError(f"{name}: expected a sequence of numbers, got {values!r}")
     try:
@@ -736,8 +746,9 @@ def _increasing(name, values):
         raise ParameterError(f"{name}: expected a sequence of numbers, got {type(values).__name__}") from None
     for x in values:
         _v.real(name, x)
-    if len(values) < 2 or any(b <= a for a, b in zip(values, values[1:])):
-        raise ParameterError(f"{name}: expected at least two increasing values, got {values!r}")
+    if len(values) < at_least or any(b <= a for a, b in zip(values, values[1:])):
+        what = "at least two increasing values" if at_least == 2 else "increasing values (at least one)"
+        raise ParameterError(f"{name}: expected {what}, got {values!r}")
     return values
 
 
