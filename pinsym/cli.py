@@ -341,7 +341,9 @@ def _suggest(args, G, notes):
         best_value, best_cert = evaluate_pins(net, sets[b], objective=args.objective)
         rnd = {"sets": n_random, "seed": args.seed, "best": [_jlabel(u) for u in sets[b]], "best_value": best_value,
                "best_certified": best_cert, "median": float(np.median(vals)),
-               "fraction_below_selection": float(np.mean(vals < sel.value))}
+               # below beyond rounding: sets as good as the selection (ties, e.g. a star's
+               # leaves) are not counted, their margins agree with it to ~1e-15
+               "fraction_below_selection": float(np.mean(vals < sel.value * (1 - 1e-9)))}
     elapsed = time.perf_counter() - t0
     what = ("delay margin in tau_p (exact first crossing)" if args.objective == "delay_margin"
             else "decay rate -Re lambda_1")

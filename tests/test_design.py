@@ -385,6 +385,16 @@ def test_cli_suggest_pins_text_and_json():
     assert [s["value"] for s in out["steps"]][0] == pytest.approx(ps.rank_pins(nx.path_graph(6), c=2.0).score[0])
 
 
+def test_cli_random_sets_as_good_as_the_selection_are_not_below_it(cli_here):
+    # a star's leaves are interchangeable: every random set containing the hub and two leaves
+    # ties with the suggested set to rounding, and is not counted as below it
+    p = cli_here("analyze", "--graph", "star:12", "--c", "2", "--suggest-pins", "3", "--random", "40", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert _close(out["random"]["best_value"], out["value"])        # a random set ties with it
+    assert out["random"]["fraction_below_selection"] < 1.0
+
+
 def test_cli_suggest_pins_errors(cli_here):
     p = _cli("analyze", "--graph", "path:6", "--c", "2", "--suggest-pins", "9")     # the console script's exit
     assert p.returncode == 2 and "m: at most n = 6" in p.stderr and "Traceback" not in p.stderr
