@@ -145,9 +145,13 @@ class _Reduced:
     def delay(self, w):
         """The smallest delay ``> 0`` of the crossing at frequency ``w`` (a zero of moduli)."""
         g = self.eigenvalues(w)
-        gk = g[np.argmin(np.abs(self.scale * np.abs(g) - 1))]
-        phase = np.mod(-np.angle(-1 / (self.sigma * self.scale * gk)), 2 * np.pi)
-        return float(phase / w)
+        off = np.abs(self.scale * np.abs(g) - 1)
+        # every eigenvalue on the circle at this frequency, not only the nearest: eigenvalues of
+        # equal modulus and other phases (a ring's +-2 / delta) cross at once, and the smallest
+        # delay is the one of the least phase (argmin alone picked one of a tie by rounding)
+        on = g[off <= off.min() + 1e-9 * (1.0 + self.scale * np.abs(g).max())]
+        phase = np.mod(-np.angle(-1 / (self.sigma * self.scale * on)), 2 * np.pi)
+        return float(phase.min() / w)
 
     def crossings(self, ws, mods, first=False, vectors=True):
         """The crossings at the sign changes of ``scale * mods - 1`` on the grid ``ws``

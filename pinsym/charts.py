@@ -708,8 +708,10 @@ def _below_one(red, ws):
 def _refiner(red, s, sigma, j, wa, wb):
     def refine():
         om = so.brentq(lambda q: s * red.moduli(q)[j] - 1, wa, wb, xtol=1e-15, rtol=1e-14)
-        g = red.eigenvalues(om)
-        gk = g[np.argmin(np.abs(s * np.abs(g) - 1))]
+        # the j-th eigenvalue by modulus, the one whose column changed sign: eigenvalues of equal
+        # modulus and other phases (a ring's +-2 / delta) seed one curve each (the nearest to the
+        # circle alone picked one of a tie by rounding, twice)
+        gk = _sorted_eigenvalues(red, om)[j]
         return float(om), float(np.mod(-np.angle(-1 / (sigma * s * gk)), 2 * np.pi))
     return refine
 

@@ -207,8 +207,8 @@ class PinRanking:
         """Node labels ordered by a heuristic column, largest first (ties in node order)."""
         col = _v.choice("column", column, HEURISTICS + ("tau_p_M", "tau_p_star", "score"))
         vals = np.asarray(getattr(self, col), dtype=float)
-        keyed = sorted(range(len(self)), key=lambda i: (-(vals[i] if np.isfinite(vals[i]) else -np.inf),
-                                                        self.index[i]))
+        vals = _tie_groups(np.where(np.isfinite(vals), vals, -np.inf))
+        keyed = sorted(range(len(self)), key=lambda i: (-vals[i], self.index[i]))
         return tuple(self.node[i] for i in keyed)
 
     def regret(self, column):
@@ -221,7 +221,7 @@ class PinRanking:
         fin = np.isfinite(vals)
         if not fin.any():
             return math.nan
-        top = fin & (vals == vals[fin].max())
+        top = fin & (_tie_groups(np.where(fin, vals, -np.inf)) == _tie_groups(np.where(fin, vals, -np.inf))[fin].max())
         return float(self.score[0] - np.mean(self.score[top]))
 
     def spearman(self, column):
@@ -233,7 +233,11 @@ class PinRanking:
         ok = np.isfinite(x) & np.isfinite(y)
         if ok.sum() < 3:
             return math.nan
-        return float(spearmanr(x[ok], y[ok]).statistic)
+        # scores tied to rounding (structurally equivalent nodes) rank as ties
+        x, y = _tie_groups(x[ok]), _tie_groups(y[ok])
+        if np.all(x == x[0]) or np.all(y == y[0]):
+            return math.nan             # a constant column: no rank correlation
+        return float(spearmanr(x, y).statistic)
 
     def table(self, rows=10):
         """The first ``rows`` rows as text."""
@@ -442,7 +446,8 @@ def rank_pins(net_or_graph: PinnedNetwork | nx.Graph, *, c: float | None = None,
         heur = _heuristics(net)
         tau_M, notes = _tau_p_M(net, feasible, bounds)
         tau_star = _tau_p_star(net)
-        order = sorted(range(n), key=lambda i: (-score[i], i))
+        tied = _tie_groups(np.where(np.isnan(score), -np.inf, score))
+        order = sorted(range(n), key=lambda i: (-tied[i], i))
         evaluations = design.evaluations
     pick = np.array(order, dtype=int)
     return PinRanking(
@@ -981,14 +986,21 @@ def _greedy(design, S, m, unpinned, lazy, executor, progress):
                 g, j = heapq.heappop(heap)
                 if j in fresh:
                     break
-                gain = design.value(S + [j]) - f_S
-                stale[j] = gain
+                stale[j] = design.value(S + [j]) - f_S
                 fresh.add(j)
-                if not heap or gain >= -heap[0][0] - 0.0:
-                    # ties keep the smaller index first, as the full greedy does
-                    if not heap or gain > -heap[0][0] or j < heap[0][1]:
-                        break
-                heapq.heappush(heap, (-gain, j))
+                heapq.heappush(heap, (-stale[j], j))
+            # every candidate whose (stale) gain may tie with the best is evaluated, and the
+            # first of the ties in node order taken, as the full greedy does
+            best = f_S + stale[j]
+            heapq.heappush(heap, (-stale[j], j))
+            while heap and (f_S - heap[0][0] >= best or _tied(f_S - heap[0][0], best)):
+                _, c_ = heapq.heappop(heap)
+                if c_ not in fresh:
+                    stale[c_] = design.value(S + [c_]) - f_S
+                    fresh.add(c_)
+                    best = max(best, f_S + stale[c_])
+            tied = [c_ for c_ in fresh if _tied(f_S + stale[c_], best) or f_S + stale[c_] >= best]
+            j = min(tied)
         del stale[j]
         S.append(j)
         sets.append(tuple(S))
@@ -1039,7 +1051,7 @@ def _exchange(design, S, keep, swap, budget, executor, progress):
                 vals = design.values([rest + [b] for b in part], executor, progress)
                 spent += len(part)
                 best = _argmax(vals)
-                if vals[best] > f * (1 + 1e-12) + 1e-300:
+                if vals[best] > f and not _tied(vals[best], f):
                     f, b = vals[best], part[best]
                     S = rest + [b]
                     swaps.append((a, b, f))
@@ -1077,13 +1089,41 @@ def _exhaustive(design, S, m, unpinned, max_sets, executor, progress):
     return sets, values, 0
 
 
+#: objective values within this relative distance are ties (structurally equivalent nodes --
+#: the karate club's 17 and 21 -- give equal margins up to rounding, which must not choose between
+#: them: the first in node order is taken, on every machine)
+TIE_RTOL = 1e-9
+
+
+def _tied(a, b):
+    """Whether two objective values are equal to :data:`TIE_RTOL`."""
+    if a == b:
+        return True
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= TIE_RTOL * max(abs(a), abs(b))
+
+
 def _argmax(vals):
-    """Index of the largest value (the first of equals: the smallest node order)."""
-    best = 0
+    """Index of the largest value (the first of those tied with it, :func:`_tied`: the smallest
+    node order)."""
+    fin = [v for v in vals if math.isfinite(v)]
+    if not fin:
+        return 0
+    top = max(fin)
     for i, v in enumerate(vals):
-        if v > vals[best]:
-            best = i
-    return best
+        if v == top or (math.isfinite(v) and _tied(v, top)):
+            return i
+    return 0
+
+
+def _tie_groups(x):
+    """``x`` with every run of values tied to its neighbour (:func:`_tied`) set to the run's
+    first value: ranks that rounding cannot split."""
+    x = np.array(x, dtype=float)
+    order = np.argsort(x, kind="stable")
+    for a, b in zip(order[:-1], order[1:]):
+        if _tied(x[a], x[b]):
+            x[b] = x[a]
+    return x
 
 
 # =============================================================================== tasks

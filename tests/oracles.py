@@ -33,3 +33,36 @@ def regular_equal_delays(A, l, pinned_mask, c, tau, branches=range(-6, 7)):
 def no_delay(L, pinned_mask, c):
     """``tau_r = tau_p = 0``: eigenvalues of ``-(L + cD)``."""
     return _sorted(np.linalg.eigvals(-(np.asarray(L, dtype=float) + c * np.diag(pinned_mask))))
+
+
+def lipschitz_count(f, M, box, hmin=1e-12):
+    """Zeros of an entire function ``f`` (vectorised, real on the real axis) in the box
+    ``[alpha, X] x [-Y, Y]``, by the argument principle on its boundary, walked in steps that
+    ``M`` (a bound of ``|f'|`` on the box) proves safe: on a segment of length ``h`` with
+    ``M h < 0.9 max(|f(z0)|, |f(z1)|)`` the values stay in a disc about one end that excludes 0,
+    so the phase changes by less than ``pi/2`` and the wrapped difference of the end phases is
+    the change.  Only the upper half is walked (``f`` real on the real axis: the lower half is its
+    mirror), so the count is twice its winding.  Raises ``ValueError`` where a segment stays
+    unsafe at length ``hmin`` (a zero on the boundary)."""
+    alpha, X, Y = box
+    corners = [complex(X, 0.0), complex(X, Y), complex(alpha, Y), complex(alpha, 0.0)]
+    z0 = np.concatenate([np.linspace(corners[i], corners[i + 1], 65)[:-1] for i in range(3)])
+    z1 = np.concatenate([z0[1:], [corners[3]]])
+    f0, f1 = f(z0), f(z1)
+    total = 0.0
+    while z0.size:
+        h = np.abs(z1 - z0)
+        safe = M * h < 0.9 * np.maximum(np.abs(f0), np.abs(f1))
+        d = np.angle(f1[safe]) - np.angle(f0[safe])
+        total += float(np.sum((d + np.pi) % (2 * np.pi) - np.pi))
+        bad = ~safe
+        if np.any(bad & (h <= hmin)):
+            raise ValueError("lipschitz_count: a zero lies on the boundary")
+        z0, z1, f0, f1 = z0[bad], z1[bad], f0[bad], f1[bad]
+        zm = 0.5 * (z0 + z1)
+        fm = f(zm)
+        z0, z1 = np.concatenate([z0, zm]), np.concatenate([zm, z1])
+        f0, f1 = np.concatenate([f0, fm]), np.concatenate([fm, f1])
+    w = total / np.pi
+    assert abs(w - round(w)) < 1e-6, w
+    return int(round(w))

@@ -71,7 +71,12 @@ def test_ranking_margins_equal_delay_margin_node_by_node(name):
     G, kw = GRAPHS[name]
     r = ps.rank_pins(G, c=2.0, **kw)
     assert r.certified.all()
-    assert list(r.score) == sorted(r.score, reverse=True)
+    # largest first; scores equal to 1e-9 (equivalent nodes: the path's ends, the star's
+    # leaves) in node order, not in the order of their last digits
+    for a, b, i, j in zip(r.score[:-1], r.score[1:], r.index[:-1], r.index[1:]):
+        assert a >= b or (_close(a, b, 1e-9) and i < j)
+        if _close(a, b, 1e-9):
+            assert i < j
     for node, score, omega in zip(r.node, r.score, r.omega):
         m = ps.delay_margin(ps.PinnedNetwork.from_graph(G, pinned=[node], c=2.0, **kw), method="march")
         assert _close(score, m.value) and _close(omega, m.omega), (node, score, m.value)

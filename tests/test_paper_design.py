@@ -71,7 +71,9 @@ def test_rule_regret_against_margins_from_scratch(ranking):
     assert prop1.score == pytest.approx(mean, rel=1e-9)
     assert prop1.regret == pytest.approx(exact[best] - mean, rel=1e-9)
     assert prop1.relative == pytest.approx((exact[best] - mean) / exact[best], rel=1e-9)
-    ref = spearmanr(ranking.score, ranking.tau_p_star).statistic
+    # from the margins from scratch, rounded to 9 digits: the leaves 0, 5, 6 (equivalent nodes)
+    # rank as ties, as the theory has them, whatever their last digits
+    ref = spearmanr([float(f"{exact[u]:.9g}") for u in ranking.node], ranking.tau_p_star).statistic
     assert prop1.spearman == pytest.approx(ref, abs=1e-12)
     for col in pd.RULE_COLUMNS:
         assert pd.rule_regret(ranking, col).regret >= 0

@@ -30,7 +30,7 @@ def test_two_lanes_give_the_same_samples_and_count(monkeypatch):
     monkeypatch.setattr(C, "SAMPLE_THREADS_MIN_N", 100)
     assert C._sample_lanes(kit) == 2
     two = C.Certificate(kit).count(alpha)
-    assert one.normaliser == "delay-free"
+    assert one.normaliser == two.normaliser == "modal"  # the sampler of Delta, not the low-rank count
     assert (two.count, two.points, two.winding) == (one.count, one.points, one.winding)
     assert one.count >= 1  # the dominant root (and its conjugate, if complex) is inside
 

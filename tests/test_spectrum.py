@@ -178,9 +178,9 @@ def test_collocation_newton_and_refine_agree():
             assert abs(z70 - z) <= mp.mpf(10) ** -48 * max(1, abs(z70))
 
 
-@pytest.mark.parametrize("normaliser", ["auto", "low-rank", "delay-free", "diagonal"])
+@pytest.mark.parametrize("normaliser", ["auto", "low-rank", "delay-free", "diagonal", "modal"])
 def test_count_against_closed_form_counts(normaliser):
-    # each of the three certificates (low-rank determinant lemma, delay-free and decoupled
+    # each of the four certificates (low-rank determinant lemma, delay-free, decoupled and modal
     # normalisers) against Lambert-W counts; "auto" is what count_roots_right_of uses
     from pinsym.spectrum.certificate import _count
 
@@ -218,7 +218,7 @@ def test_count_with_five_fold_roots():
     two = ps.PinnedNetwork.from_graph(nx.Graph([(0, 1)]), pinned=[0, 1], **kw)
     for alpha in [-1.1166167696844969, -0.3, 0.0]:
         ref = 5 * _count(CharacteristicMatrix.from_network(two), alpha, normaliser="diagonal").count
-        for nm in ["low-rank", "delay-free"]:
+        for nm in ["low-rank", "delay-free", "modal"]:
             assert _count(CharacteristicMatrix.from_network(net), alpha, normaliser=nm).count == ref
 
 

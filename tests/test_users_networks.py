@@ -156,8 +156,11 @@ def test_zero_root_when_H_fails_and_unstable_roots_beside_it():
 
 # ---------------------------------------------------------------------------- budgets, progress, threads
 def test_budget_error_names_the_limit_and_what_was_done():
+    # a directed ring (no modal normaliser: the count right of -0.5 walks the contour at some
+    # 10^5 samples; the undirected ring's modal normaliser holds its 6219 roots in 29)
     n, tau = 10, 10.0
-    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(n), pinned=[0], c=1, tau_r=tau, tau_p=tau)
+    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(n, create_using=nx.DiGraph), pinned=[0], c=1,
+                                      tau_r=tau, tau_p=tau)
     with pytest.raises(ps.BudgetExceeded) as info:
         ps.count_roots_right_of(net, -0.5, max_evaluations=2000)
     exc = info.value

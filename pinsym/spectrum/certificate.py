@@ -38,7 +38,7 @@ import numpy as np
 from .. import _run
 from ..errors import ConvergenceError
 from .lowrank import _count_lowrank, _LowRank
-from .normalisers import _DelayFreeNormaliser, _DiagonalNormaliser
+from .normalisers import _DelayFreeNormaliser, _DiagonalNormaliser, _ModalNormaliser
 from .results import CertificateTooCostly, Count, Root
 from .winding import _inside, _winding
 
@@ -136,11 +136,12 @@ class Certificate:
         if normaliser == "low-rank":
             return _count_lowrank(self.lowrank(), box, max_points, known, max_seconds=max_seconds)
         if normaliser == "auto":
-            normaliser = "delay-free" if prob.n <= VERIFY_MAX_N else "diagonal"
+            normaliser = ("modal" if _ModalNormaliser.applies(prob) else "delay-free") if prob.n <= VERIFY_MAX_N else "diagonal"
         _, Xb, Yb = box
         hmax = ((Xb - alpha) + 2 * Yb) / 24.0  # of the length of the walked path
         hmin = 1e-9 * prob.scale()
         norm = (_DelayFreeNormaliser(prob, box) if normaliser == "delay-free"
+                else _ModalNormaliser(prob, box) if normaliser == "modal"
                 else _DiagonalNormaliser(prob, box, hmax))
         defl = _Deflation(prob, known, box)
         _run.stage(f"counting the roots right of Re = {alpha:.4g} (box height {Yb:.3g}, {norm.name} normaliser)")
@@ -235,11 +236,11 @@ def _batched_sampler(prob, alpha, norm, defl, hmax, hmin, chunk=256):
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
         dP = (prob.tau_r * er)[:, None, None] * (A @ probes)[None, :, :] \
             + (1.0 - prob.tau_p * ep[:, None] * cd[None, :])[:, :, None] * probes[None, :, :]
-        nph, nprobe = norm.batch(z, probes)
+        nph, nprobe, ndlog = norm.batch(z, probes)
         with np.errstate(over="ignore", invalid="ignore"):
             Ym = np.linalg.solve(M, dP) - nprobe - defl.principal_many(z, probes)
             fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=1), axis=1))
-            tr = np.abs(np.mean(np.sum(probes.conj()[None, :, :] * Ym, axis=1), axis=1))
+            tr = np.abs(np.mean(np.sum(probes.conj()[None, :, :] * Ym, axis=1), axis=1) - ndlog)
         speed = np.where(np.isfinite(fro), fro + tr, np.inf) + norm.speed_many(z, hmin)
         with np.errstate(divide="ignore"):
             h = np.where(speed > 0, (np.pi / 6) / speed, hmax)
@@ -275,11 +276,11 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
                 f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
         ph, _ = F.phase_logabs(prob.parity_cache)
-        nph, nprobe = norm(lam, probes, F)
+        nph, nprobe, ndlog = norm(lam, probes, F)
         with np.errstate(over="ignore", invalid="ignore"):  # huge near a root: a tiny step
             Ym = F.solve(prob.d_lam(lam, probes)) - nprobe - defl.principal(lam, probes)
             fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=0)))
-            tr = abs(np.mean(np.sum(probes.conj() * Ym, axis=0)))
+            tr = abs(np.mean(np.sum(probes.conj() * Ym, axis=0)) - ndlog)
         speed = fro + tr if np.isfinite(fro) else np.inf
         speed += norm.speed(lam, hmin)
         h = (np.pi / 6) / speed if speed > 0 else hmax

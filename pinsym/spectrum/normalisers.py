@@ -11,6 +11,10 @@ control and returns its phase and its logarithmic derivative applied to the prob
                                   decoupled nodes, zeros by Lambert W; any size
 :class:`_DelayFreeNormaliser`     ``det(lam I + L + c D + beta I)``: the network without delays,
                                   zeros from one dense eigenvalue problem
+:class:`_ModalNormaliser`         ``prod_k n_k(lam)`` times a second-order factor ``e^{g}``: the
+                                  delay-free network's eigenmodes with the delays put back to first
+                                  order (symmetric networks up to :data:`EIGH_MAX_N` nodes, the
+                                  default there); zeros counted per mode by a Lipschitz walk
 :func:`_normaliser_zeros`         the zeros of the diagonal normaliser right of a line
 :func:`_choose_beta`              a shift that keeps a normaliser's zeros off the counting line
 ================================  =================================================================
@@ -26,7 +30,7 @@ from ..errors import ConvergenceError
 from .lambert import _scalar_zeros
 from .winding import _inside
 
-__all__ = ["_DiagonalNormaliser", "_DelayFreeNormaliser", "_normaliser_zeros", "_choose_beta", "EIGH_MAX_N"]
+__all__ = ["_DiagonalNormaliser", "_DelayFreeNormaliser", "_ModalNormaliser", "_normaliser_zeros", "_choose_beta", "EIGH_MAX_N"]
 
 #: symmetric networks of at most this many nodes evaluate the delay-free normaliser from one
 #: eigendecomposition ``L + cD = Q Lambda Q^T`` (``O(n^2)`` per point, no factorisation: an
@@ -34,6 +38,11 @@ __all__ = ["_DiagonalNormaliser", "_DelayFreeNormaliser", "_normaliser_zeros", "
 #: per point); larger ones factorise ``N`` per point (``eigh`` is ``O(n^3)`` time and ``O(n^2)``
 #: memory once)
 EIGH_MAX_N = 2000
+
+#: the modal normaliser's second-order factor (:meth:`_ModalNormaliser._second_order`) couples
+#: the modes whose zeros lie at least this times ``1 + max L_ii + c`` from the contour
+SECOND_ORDER_DISTANCE = 0.05
+SECOND_ORDER = True
 
 
 class _DiagonalNormaliser:
@@ -65,7 +74,7 @@ class _DiagonalNormaliser:
         p = self.prob
         d0 = p.delta0(lam, self.beta)
         ratio = (1.0 - p.c * p.tau_p * p.d * np.exp(-lam * p.tau_p)) / d0
-        return np.angle(d0).sum(), ratio[:, None] * probes
+        return np.angle(d0).sum(), ratio[:, None] * probes, 0.0
 
     def batch(self, z, probes):
         """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
@@ -74,7 +83,7 @@ class _DiagonalNormaliser:
         ep = np.exp(-z * p.tau_p)
         d0 = z + p.k + self.beta + p.c * p.d * ep
         ratio = (1.0 - p.c * p.tau_p * p.d * ep) / d0
-        return np.angle(d0).sum(axis=1), ratio[:, :, None] * probes[None, :, :]
+        return np.angle(d0).sum(axis=1), ratio[:, :, None] * probes[None, :, :], 0.0
 
     def speed_many(self, z, hmin):
         """:meth:`speed` at the points ``z`` at once."""
@@ -130,13 +139,13 @@ class _DelayFreeNormaliser:
             if np.any(d == 0):
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": lam})
-            return np.angle(d).sum(), _times(self._Q, self._qp(probes) / d[:, None])
+            return np.angle(d).sum(), _times(self._Q, self._qp(probes) / d[:, None]), 0.0
         M = self._M + lam * (sp.identity(self.prob.n, format="csc") if sp.issparse(self._M) else np.eye(self.prob.n))
         G = LU(M)
         if G.singular:
             raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
                                    {"lam": lam})
-        return G.phase_logabs()[0], G.solve(probes)
+        return G.phase_logabs()[0], G.solve(probes), 0.0
 
     def _qp(self, probes):
         """``Q^T probes``, computed once for the sampler's fixed probe block."""
@@ -153,14 +162,14 @@ class _DelayFreeNormaliser:
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": complex(z[np.flatnonzero(np.any(d == 0, axis=1))[0]])})
             qp = self._qp(probes)
-            return np.angle(d).sum(axis=1), self._Q @ (qp[None, :, :] / d[:, :, None])
+            return np.angle(d).sum(axis=1), self._Q @ (qp[None, :, :] / d[:, :, None]), 0.0
         M = np.asarray(self._M.toarray() if sp.issparse(self._M) else self._M, dtype=complex)
         Ms = M[None, :, :] + z[:, None, None] * np.eye(self.prob.n)[None, :, :]
         sign, logabs = np.linalg.slogdet(Ms)
         if np.any(~np.isfinite(logabs)):
             raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
                                    {"lam": complex(z[np.flatnonzero(~np.isfinite(logabs))[0]])})
-        return np.angle(sign), np.linalg.solve(Ms, np.broadcast_to(probes, (z.size,) + probes.shape))
+        return np.angle(sign), np.linalg.solve(Ms, np.broadcast_to(probes, (z.size,) + probes.shape)), 0.0
 
     def speed(self, lam, hmin):
         """No extra phase speed: the normaliser's zeros are in the probes' ``N^{-1} N'``."""
@@ -200,3 +209,245 @@ def _choose_beta(zeros, box, scale):
         if dist >= 0.02 * scale:
             break
     return best[1], best[2]
+
+
+class _ModalNormaliser:
+    """``prod_k n_k(lam)``, ``n_k = lam + beta_k + kappa_k - a_k e^{-lam tau_r} + p_k e^{-lam tau_p}``:
+    each eigenmode of the delay-free network with the delays put back to first order.
+
+    ``L + c D = Q Theta Q^T`` (symmetric networks; one dense eigendecomposition) and
+    ``kappa_k = q_k^T K q_k``, ``a_k = q_k^T A q_k``, ``p_k = q_k^T (c D) q_k`` (so
+    ``kappa_k - a_k + p_k = theta_k``): ``n_k(lam) = q_k^T Delta(lam) q_k``, the diagonal of
+    ``Delta`` in the basis of the delay-free modes.  The normaliser is
+    ``det Q diag(n_k) Q^T = prod_k n_k``.  Where the delay-free normaliser's zeros ``-theta_k``
+    miss the roots of ``Delta`` by the delays' shift (an E-R network of 960 nodes, tau = (0.2,
+    0.5): the phase of ``det Delta / N`` moved at up to 260 rad per unit along the counting line),
+    these follow them (4 rad per unit), and the contour needs far fewer samples.
+
+    Each ``n_k`` is a scalar quasi-polynomial whose zeros in the box are counted by its own
+    argument principle (:func:`_modal_zero_counts`), with steps that a Lipschitz bound of
+    ``n_k`` on the box proves safe.
+
+    Parameters
+    ----------
+    prob : CharacteristicMatrix
+        A network with a symmetric ``L + c D`` (:meth:`applies`).
+    box : tuple
+        ``(alpha, X, Y)``, the counting box.
+    """
+
+    name = "modal"
+
+    @staticmethod
+    def applies(prob):
+        """Whether the network has a symmetric ``A`` and at most :data:`EIGH_MAX_N` nodes, and a delay."""
+        return bool(prob.hermitian) and prob.n <= EIGH_MAX_N and (prob.tau_r > 0 or prob.tau_p > 0)
+
+    def __init__(self, prob, box):
+        alpha, Xb, Yb = box
+        L = np.diag(prob.k + prob.c * prob.d) - prob.A_dense()
+        theta, Q = np.linalg.eigh(L)
+        AQ = _times(prob.A, Q)
+        self.a = np.einsum("ik,ik->k", Q, AQ)
+        self.kappa = (prob.k[:, None] * Q * Q).sum(axis=0)
+        self.p = ((prob.c * prob.d)[:, None] * Q * Q).sum(axis=0)
+        self._Q = Q
+        self.prob = prob
+        scale = prob.scale()
+        self.beta = np.zeros(prob.n)
+        hmin = 1e-10 * scale
+        counts, stuck, floor = _modal_zero_counts(self.kappa + self.beta, self.a, self.p, prob.tau_r, prob.tau_p,
+                                                  box, hmin)
+        for shift in np.array([0.031, 0.067, 0.13, 0.21]) * scale:
+            if not stuck.any():
+                break
+            self.beta[stuck] = shift
+            c2, s2, f2 = _modal_zero_counts(self.kappa[stuck] + shift, self.a[stuck], self.p[stuck],
+                                            prob.tau_r, prob.tau_p, box, hmin)
+            counts[stuck] = c2
+            floor[stuck] = f2
+            idx = np.flatnonzero(stuck)
+            stuck = np.zeros(prob.n, dtype=bool)
+            stuck[idx[s2]] = True
+        if stuck.any():
+            raise ConvergenceError("count_roots_right_of: a zero of the modal normaliser lies on the contour",
+                                   {"alpha": alpha})
+        self.zero_count = int(counts.sum())
+        self._b = self.kappa + self.beta
+        self._qp_for = self._qp_val = None
+        self._second_order(Q, floor, SECOND_ORDER_DISTANCE * scale)
+
+    def _second_order(self, Q, floor, far):
+        """The second-order factor ``e^{g}``, ``g = -tr((N_F^{-1} O_F)^2) / 2``, over the modes ``F``
+        whose zeros lie at least ``far`` from the contour (``O`` the off-diagonal part of
+        ``Q^T Delta Q``).
+
+        ``Q^T Delta(lam) Q = diag(n_k) + x(lam) Ahat + y(lam) Phat`` off the diagonal, with
+        ``x = 1 - e^{-lam tau_r}``, ``y = e^{-lam tau_p} - 1``, ``Ahat = Q^T A Q`` and ``Phat =
+        Q^T c D Q`` (their diagonals zeroed), so ``log det Delta = sum_k log n_k - tr((N^{-1}
+        O)^2) / 2 + ...``.  ``g`` is a single-valued function, analytic on the contour (its poles
+        are zeros of ``n_k``, ``k`` in ``F``, away from it), so ``e^{g}`` has winding number
+        ``(2 pi i)^{-1} \\oint g' = 0``: dividing by it leaves the count unchanged, and takes the
+        mode coupling's share of the phase off ``det Delta / prod n_k`` (on an E-R network of 500
+        nodes and mean degree 10 the phase speed left along the counting line fell from about 5
+        to 0.3)."""
+        F = np.flatnonzero(floor >= far)
+        self._F = F
+        if F.size < 2 or not SECOND_ORDER:
+            self._S = None
+            return
+        prob = self.prob
+        QF = Q[:, F]
+        Ah = QF.T @ _times(prob.A, QF)
+        Ph = QF.T @ ((prob.c * prob.d)[:, None] * QF)
+        np.fill_diagonal(Ah, 0.0)
+        np.fill_diagonal(Ph, 0.0)
+        # (|F|, 3|F|): one product per point, in single precision (e^g need only be some analytic
+        # function near the second order: its rounding is a fixed function that the walk samples)
+        self._S = np.hstack([Ah * Ah, Ah * Ph, Ph * Ph]).astype(np.float32)
+
+    def _g(self, z, nk, dk):
+        """``(g, g')`` at the points ``z`` (``nk``, ``dk``: ``n_k`` and ``n_k'`` there, modes last)."""
+        if self._S is None:
+            return 0.0, 0.0
+        p = self.prob
+        F = self._F
+        w = 1.0 / nk[..., F]
+        wd = -dk[..., F] * w * w
+        m = F.size
+        wf = np.stack([w.real, w.imag]).astype(np.float32)
+        Sw = (wf @ self._S).astype(float)  # S_i symmetric
+        Sw = (Sw[0] + 1j * Sw[1]).reshape(w.shape[:-1] + (3, m))
+        q = np.einsum("...j,...kj->...k", w, Sw)
+        dq = 2.0 * np.einsum("...j,...kj->...k", wd, Sw)
+        zz = np.asarray(z)
+        er, ep = np.exp(-zz * p.tau_r), np.exp(-zz * p.tau_p)
+        x, dx = 1.0 - er, p.tau_r * er
+        y, dy = ep - 1.0, -p.tau_p * ep
+        qa, qb, qc = q[..., 0], q[..., 1], q[..., 2]
+        da, db, dc = dq[..., 0], dq[..., 1], dq[..., 2]
+        c2 = x * x * qa + 2 * x * y * qb + y * y * qc
+        dc2 = (2 * x * dx * qa + x * x * da + 2 * (dx * y + x * dy) * qb + 2 * x * y * db
+               + 2 * y * dy * qc + y * y * dc)
+        return -0.5 * c2, -0.5 * dc2
+
+    def _values(self, lam):
+        p = self.prob
+        er, ep = np.exp(-lam * p.tau_r), np.exp(-lam * p.tau_p)
+        nk = lam + self._b - self.a * er + self.p * ep
+        dk = 1.0 + p.tau_r * self.a * er - p.tau_p * self.p * ep
+        return nk, dk
+
+    def _qp(self, probes):
+        if self._qp_for is not probes:
+            self._qp_for, self._qp_val = probes, self._Q.T @ probes
+        return self._qp_val
+
+    def __call__(self, lam, probes, F):
+        """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
+        nk, dk = self._values(lam)
+        if np.any(nk == 0):
+            raise ConvergenceError("count_roots_right_of: the modal normaliser is singular on the contour",
+                                   {"lam": lam})
+        g, dg = self._g(lam, nk, dk)
+        return np.angle(nk).sum() + np.imag(g), _times(self._Q, self._qp(probes) * (dk / nk)[:, None]), dg
+
+    def batch(self, z, probes):
+        """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
+        z = np.asarray(z, dtype=complex)[:, None]
+        nk, dk = self._values(z)
+        if np.any(nk == 0):
+            raise ConvergenceError("count_roots_right_of: the modal normaliser is singular on the contour", {})
+        qp = self._qp(probes)
+        g, dg = self._g(z[:, 0], nk, dk)
+        return (np.angle(nk).sum(axis=1) + np.imag(g), self._Q @ (qp[None, :, :] * (dk / nk)[:, :, None]),
+                dg)
+
+    def _guard(self, z):
+        """``max_k (|n_k'/n_k| + |n_k''/n_k|^(1/2))`` at the points ``z`` (any shape, last axis the modes)."""
+        p = self.prob
+        er, ep = np.exp(-z * p.tau_r), np.exp(-z * p.tau_p)
+        nk = z + self._b - self.a * er + self.p * ep
+        dk = 1.0 + p.tau_r * self.a * er - p.tau_p * self.p * ep
+        d2 = -p.tau_r ** 2 * self.a * er + p.tau_p ** 2 * self.p * ep
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            g = np.abs(dk / nk) + np.sqrt(np.abs(d2 / nk))
+        return np.max(np.where(np.isfinite(g), g, np.inf), axis=-1)
+
+    def speed(self, lam, hmin):
+        """A step guard at ``lam``: ``max_k (|n_k'/n_k| + |n_k''/n_k|^(1/2))``, about one over the
+        distance from ``lam`` to the nearest zero of ``N`` (the second term where two zeros of one
+        factor cancel in ``n_k'/n_k``).
+
+        The normaliser's zeros follow the roots of ``Delta`` closely, so a zero of ``N`` and a root
+        on either side of the contour nearly cancel in ``Delta^{-1} Delta' - N^{-1} N'``, which
+        then no longer sees them (a triangle with delays near 9 lost 2 of its 155 roots so): the
+        steps must also stay short next to the zeros of ``N``."""
+        return float(self._guard(complex(lam)))
+
+    def speed_many(self, z, hmin):
+        """:meth:`speed` at the points ``z`` at once."""
+        return self._guard(np.asarray(z, dtype=complex)[:, None])
+
+
+def _modal_zero_counts(b, a, p, tau_r, tau_p, box, hmin, grid=16):
+    """Zeros of each ``n_k(lam) = lam + b_k - a_k e^{-lam tau_r} + p_k e^{-lam tau_p}`` inside the box
+    ``(alpha, X, Y)`` (real coefficients: the upper half of the boundary is walked, and doubled).
+
+    On a segment of length ``h`` with an end ``z0`` where ``M_k h < 0.9 |n_k(z0)|``, ``M_k = 1 +
+    tau_r |a_k| e^{-alpha tau_r} + tau_p |p_k| e^{-alpha tau_p}`` bounding ``|n_k'|`` on the box,
+    ``n_k`` stays in the disc of radius ``0.9 |n_k(z0)|`` about ``n_k(z0)``: no zero on the segment,
+    and a phase change under ``asin 0.9 < pi/2`` from either end, which the wrapped difference of
+    the end phases gives.  Other segments are halved.  Returns ``(counts, stuck)``: the counts, and
+    the modes with a segment still unsafe at length ``hmin`` (a zero on the contour), and for each mode a
+    lower bound of the distance from the contour to its zeros inside the box (``M_k`` holds there
+    only; for the zeros outside, an estimate)."""
+    alpha, Xb, Yb = box
+    nm = b.size
+    M = 1.0 + tau_r * np.abs(a) * np.exp(-alpha * tau_r) + tau_p * np.abs(p) * np.exp(-alpha * tau_p)
+    corners = [complex(Xb, 0.0), complex(Xb, Yb), complex(alpha, Yb), complex(alpha, 0.0)]
+    pts = np.concatenate([np.linspace(corners[i], corners[i + 1], grid + 1)[:-1] for i in range(3)] + [[corners[3]]])
+
+    def f(m, z):
+        return z + b[m] - a[m] * np.exp(-z * tau_r) + p[m] * np.exp(-z * tau_p)
+
+    m = np.repeat(np.arange(nm), pts.size - 1)
+    z0 = np.tile(pts[:-1], nm)
+    z1 = np.tile(pts[1:], nm)
+    f0, f1 = f(m, z0), f(m, z1)
+    total = np.zeros(nm)
+    floor = np.full(nm, np.inf)
+    stuck = np.zeros(nm, dtype=bool)
+    while m.size:
+        h = np.abs(z1 - z0)
+        big = np.maximum(np.abs(f0), np.abs(f1))
+        safe = M[m] * h < 0.9 * big
+        if np.any(safe):
+            np.add.at(total, m[safe], _wrap_angle(np.angle(f1[safe]) - np.angle(f0[safe])))
+            np.minimum.at(floor, m[safe], (big[safe] - M[m[safe]] * h[safe]) / M[m[safe]])
+        bad = ~safe
+        tiny = bad & (h <= hmin)
+        if np.any(tiny):
+            stuck[m[tiny]] = True
+            bad &= ~tiny
+        m, z0, z1, f0, f1 = m[bad], z0[bad], z1[bad], f0[bad], f1[bad]
+        if not m.size:
+            break
+        zm = 0.5 * (z0 + z1)
+        fm = f(m, zm)
+        m = np.concatenate([m, m])
+        z0, z1 = np.concatenate([z0, zm]), np.concatenate([zm, z1])
+        f0, f1 = np.concatenate([f0, fm]), np.concatenate([fm, f1])
+    w = total / np.pi
+    counts = np.rint(w).astype(int)
+    off = ~stuck & (np.abs(w - counts) > 0.05)
+    if np.any(off):
+        raise ConvergenceError("count_roots_right_of: non-integer winding of a modal normaliser factor",
+                               {"winding": float(w[off][0])})
+    counts[stuck] = 0
+    floor[stuck] = 0.0
+    return counts, stuck, floor
+
+
+def _wrap_angle(x):
+    return (x + np.pi) % (2 * np.pi) - np.pi
