@@ -34,6 +34,26 @@ def test_is_stable_after_dominant_root_reads_the_certified_region():
     assert fresh == r.multiplicity * (2 if r.value.imag else 1)
 
 
+def test_is_stable_after_an_uncertified_dominant_root_reuses_its_search(monkeypatch):
+    # dominant_root without certificate (verify=False) kept its search; is_stable's count at 0
+    # deflates those roots instead of searching again (n = 2000, mean degree 10: 31 s of 39)
+    from pinsym.spectrum import search
+
+    net = _ring()
+    r = ps.dominant_root(net, verify=False)
+    assert not r.certified
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("a second search")
+
+    monkeypatch.setattr(search._Search, "rightmost", no_search)
+    assert ps.is_stable(net) is True           # the certified count at 0 decides
+    assert ps.is_stable(net, verify=False) is True  # kept (the count is in the memo now)
+    ps.spectrum.cache_clear()
+    monkeypatch.undo()
+    assert ps.is_stable(net) is True
+
+
 def test_a_changed_network_is_computed_again():
     # one pinned node: roots W_k(-c tau)/tau; changing c in place changes the fingerprint
     A = np.zeros((1, 1))

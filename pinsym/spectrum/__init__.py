@@ -313,7 +313,9 @@ def count_roots_right_of(net: PinnedNetwork | CharacteristicMatrix, alpha: float
     :func:`root_bound`), applied to ``det Delta`` divided by a normaliser with known zeros so
     that the phase to track varies slowly: the low-rank factor ``prod_i b_i`` when ``A`` is
     symmetric and ``tau_r = 0`` or all degrees are equal (then each sample is an ``m x m``
-    determinant, ``m`` = number of pinned nodes <= 64), else the network without delays
+    determinant, ``m`` = number of pinned nodes <= 64), else, for a symmetric network of at most
+    2000 nodes, its delay-free eigenmodes with the delays put back (``prod_k q_k^T Delta(lam)
+    q_k``, each factor's zeros counted by a Lipschitz walk), else the network without delays
     (``n <= VERIFY_MAX_N``) or the decoupled nodes ``lam + L_ii + c d_i e^{-lam tau_p}``
     (Lambert W zeros).  The phase is sampled adaptively: steps below ``(pi/6)`` over an
     estimate of the phase speed, and phase increments below ``pi/4``.
@@ -439,8 +441,14 @@ def _is_stable(kit, verify):
             elif not _is_stable(f, verify):
                 return False
         return True
-    roots = _rightmost(kit, 1, False, "all", "is_stable", {})
-    r = roots[0]
+    kept = [v for v in memo.results.values() if v] if verify is not False else []
+    if kept:
+        # the count below decides: a kept search (dominant_root's, certified or not) is enough for
+        # the early verdict and the deflated roots (a new search took 31 s of 39 at n = 2000)
+        roots = list(max(kept, key=lambda v: (sum(r.certified for r in v), len(v))))
+    else:
+        roots = _rightmost(kit, 1, False, "all", "is_stable", {})
+    r = max(roots, key=lambda x: x.value.real)
     if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
         return False
     if verify is False:
