@@ -26,7 +26,7 @@ Two roots of ``y' = -2 y(t - 1)`` lie right of the imaginary axis (``2 > pi / 2`
 >>> prob = CharacteristicMatrix.from_network(PinnedNetwork([[0.0]], pinned=[0], c=2.0, tau_p=1.0))
 >>> c = _count(prob, 0.0)
 >>> c.count, c.normaliser, c.count == c.normaliser_zeros + c.known_inside + c.winding
-(2, 'delay-free', True)
+(2, 'modal', True)
 >>> _count(prob, 0.0, normaliser="low-rank").count   # the determinant lemma agrees
 2
 """
