@@ -45,7 +45,6 @@ True
 from __future__ import annotations
 
 import copy
-import warnings
 
 import numpy as np
 import scipy.linalg as sla
@@ -109,9 +108,14 @@ class LU:
                 self._f = None
                 self.singular = True
             return
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # an exactly singular Delta is reported by `singular`
-            self._lu, self._piv = sla.lu_factor(M, overwrite_a=overwrite, check_finite=False)
+        # LAPACK's getrf itself, not lu_factor: an exactly singular Delta is reported by
+        # `singular`, with no LinAlgWarning to silence (warnings.catch_warnings is not thread-safe:
+        # with contour samples and ensembles in threads it let the warning through, and could
+        # leave the caller's warning filters changed)
+        getrf, = sla.get_lapack_funcs(("getrf",), (M,))
+        self._lu, self._piv, info = getrf(M, overwrite_a=overwrite)
+        if info < 0:
+            raise ValueError(f"LU: illegal value in argument {-info} of getrf")
         self._udiag = np.diagonal(self._lu)
         self.singular = not np.all(self._udiag != 0)
 

@@ -41,3 +41,28 @@ def test_the_budget_is_charged_from_the_sample_threads(monkeypatch):
     with pytest.raises(ps.BudgetExceeded):
         with _run.engine_call("count_roots_right_of", kit.n, max_evaluations=20):
             C.Certificate(kit).count(-0.5)
+
+
+def test_singular_factorisations_in_threads_leave_the_warning_filters_alone():
+    # the dense LU reports an exactly singular Delta by `singular`; it once silenced scipy's
+    # LinAlgWarning with warnings.catch_warnings, which is not thread-safe: with samples (or an
+    # ensemble's tasks) in two threads the warning got through, and the filters could be left
+    # changed for the caller
+    import warnings
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numpy as np
+
+    from pinsym._delta import LU
+
+    M = np.zeros((60, 60), dtype=complex)
+    M[np.arange(59), np.arange(59)] = 1.0        # rank 59: the last pivot is exactly zero
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        before = list(warnings.filters)
+        with ThreadPoolExecutor(2) as pool:
+            out = list(pool.map(lambda _: LU(M.copy(), count=False).singular, range(400)))
+        assert all(out)
+        assert warnings.filters == before
+    F = LU(np.eye(3, dtype=complex) * 2, count=False)
+    assert not F.singular and np.allclose(F.solve(np.ones(3)), 0.5)
