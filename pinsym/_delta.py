@@ -224,14 +224,17 @@ class CharacteristicMatrix:
         d = np.zeros(k.size) if d is None else d
         return cls(k, A, d, c, tau_r, tau_p)
 
-    def fingerprint(self):
+    def fingerprint(self, delays=True):
         """A digest of ``k``, ``A``, ``d``, ``c``, ``tau_r`` and ``tau_p``: equal for equal networks
         (the key of the results kept between calls, :mod:`pinsym.spectrum.memo`).  The arrays
-        are hashed on every call (an in-place change of the network gives a new key)."""
+        are hashed on every call (an in-place change of the network gives a new key).
+        ``delays=False``: of the delay-free network only (``k``, ``A``, ``d``, ``c``), the key of
+        what does not depend on the delays (the modal normaliser's eigenvectors)."""
         import hashlib
 
         h = hashlib.blake2b(digest_size=20)
-        h.update(np.array([self.n, self.c, self.tau_r, self.tau_p], dtype=float).tobytes())
+        taus = [self.tau_r, self.tau_p] if delays else [np.nan, np.nan]
+        h.update(np.array([self.n, self.c] + taus, dtype=float).tobytes())
         h.update(np.ascontiguousarray(self.k).tobytes())
         h.update(np.ascontiguousarray(self.d).tobytes())
         A = self.A

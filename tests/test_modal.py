@@ -114,3 +114,26 @@ def test_auto_takes_the_modal_normaliser_only_where_it_applies():
     assert not normalisers._ModalNormaliser.applies(directed)
     no_delay = _cm(nx.cycle_graph(8), pinned=[0], c=1.0)
     assert not normalisers._ModalNormaliser.applies(no_delay)
+
+
+def test_the_eigendecomposition_is_kept_across_delays():
+    # L + cD does not depend on the delays: a margin or sweep counting one network at many delays
+    # decomposes it once; the counts are those of a fresh decomposition, and a change of c is a
+    # new network
+    G = nx.gnp_random_graph(30, 0.2, seed=4)
+    ps.spectrum.cache_clear()
+    assert not normalisers._MODES
+    counts = []
+    for tau in (0.2, 0.7, 1.3):
+        prob = _cm(G, pinned=[0, 5, 9], c=2.0, tau_r=0.3, tau_p=tau)
+        counts.append(_count(prob, -0.4, normaliser="modal").count)
+        assert len(normalisers._MODES) == 1
+    ps.spectrum.cache_clear()
+    fresh = [_count(_cm(G, pinned=[0, 5, 9], c=2.0, tau_r=0.3, tau_p=tau), -0.4, normaliser="modal").count
+             for tau in (0.2, 0.7, 1.3)]
+    assert counts == fresh == [_count(_cm(G, pinned=[0, 5, 9], c=2.0, tau_r=0.3, tau_p=tau), -0.4,
+                                      normaliser="delay-free").count for tau in (0.2, 0.7, 1.3)]
+    _count(_cm(G, pinned=[0, 5, 9], c=2.5, tau_r=0.3, tau_p=0.2), -0.4, normaliser="modal")
+    assert len(normalisers._MODES) == 2
+    Q, *_ = normalisers._modes(_cm(G, pinned=[0, 5, 9], c=2.0, tau_r=0.0, tau_p=5.0))
+    assert not Q.flags.writeable

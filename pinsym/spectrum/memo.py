@@ -96,6 +96,11 @@ def entry(kit):
 
 
 def cache_clear():
-    """Forget the results kept between calls (every network)."""
+    """Forget the results kept between calls (every network), and the modal normaliser's kept
+    eigendecompositions."""
+    from . import normalisers
+
     with _LOCK:
         _ENTRIES.clear()
+    with normalisers._MODES_LOCK:
+        normalisers._MODES.clear()

@@ -22,6 +22,8 @@ control and returns its phase and its logarithmic derivative applied to the prob
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -245,12 +247,7 @@ class _ModalNormaliser:
 
     def __init__(self, prob, box):
         alpha, Xb, Yb = box
-        L = np.diag(prob.k + prob.c * prob.d) - prob.A_dense()
-        theta, Q = np.linalg.eigh(L)
-        AQ = _times(prob.A, Q)
-        self.a = np.einsum("ik,ik->k", Q, AQ)
-        self.kappa = (prob.k[:, None] * Q * Q).sum(axis=0)
-        self.p = ((prob.c * prob.d)[:, None] * Q * Q).sum(axis=0)
+        Q, self.a, self.kappa, self.p = _modes(prob)
         self._Q = Q
         self.prob = prob
         scale = prob.scale()
@@ -388,6 +385,39 @@ class _ModalNormaliser:
     def speed_many(self, z, hmin):
         """:meth:`speed` at the points ``z`` at once."""
         return self._guard(np.asarray(z, dtype=complex)[:, None])
+
+
+#: the eigendecompositions of ``L + c D`` kept for the modal normaliser, newest last (they do
+#: not depend on the delays: a delay margin or a sweep counts the same network at many delays)
+_MODES = {}
+#: how many :data:`_MODES` keeps (at most ``EIGH_MAX_N^2`` doubles, 32 MB, each)
+MODES_KEPT = 2
+_MODES_LOCK = threading.Lock()
+
+
+def _modes(prob):
+    """``(Q, a, kappa, p)`` of :class:`_ModalNormaliser`: the eigenvectors ``Q`` of ``L + c D``
+    and ``a_k = q_k^T A q_k``, ``kappa_k = q_k^T K q_k``, ``p_k = q_k^T c D q_k``; kept per
+    delay-free network (:meth:`~pinsym._delta.CharacteristicMatrix.fingerprint` without the
+    delays), the last :data:`MODES_KEPT` of them."""
+    key = prob.fingerprint(delays=False)
+    with _MODES_LOCK:
+        hit = _MODES.pop(key, None)
+    if hit is None:
+        L = np.diag(prob.k + prob.c * prob.d) - prob.A_dense()
+        _, Q = np.linalg.eigh(L)
+        AQ = _times(prob.A, Q)
+        a = np.einsum("ik,ik->k", Q, AQ)
+        kappa = (prob.k[:, None] * Q * Q).sum(axis=0)
+        p = ((prob.c * prob.d)[:, None] * Q * Q).sum(axis=0)
+        for arr in (Q, a, kappa, p):
+            arr.setflags(write=False)
+        hit = (Q, a, kappa, p)
+    with _MODES_LOCK:  # (threads of an ensemble build normalisers at once)
+        _MODES[key] = hit
+        while len(_MODES) > MODES_KEPT:
+            _MODES.pop(next(iter(_MODES)))
+    return hit
 
 
 def _modal_zero_counts(b, a, p, tau_r, tau_p, box, hmin, grid=16):
