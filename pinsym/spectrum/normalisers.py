@@ -30,7 +30,7 @@ import scipy.sparse as sp
 from .._delta import LU, _times
 from ..errors import ConvergenceError
 from .lambert import _scalar_zeros
-from .winding import _inside
+from .winding import _inside, _wrap
 
 __all__ = ["_DiagonalNormaliser", "_DelayFreeNormaliser", "_ModalNormaliser", "_normaliser_zeros", "_choose_beta", "EIGH_MAX_N"]
 
@@ -363,10 +363,8 @@ class _ModalNormaliser:
     def _guard(self, z):
         """``max_k (|n_k'/n_k| + |n_k''/n_k|^(1/2))`` at the points ``z`` (any shape, last axis the modes)."""
         p = self.prob
-        er, ep = np.exp(-z * p.tau_r), np.exp(-z * p.tau_p)
-        nk = z + self._b - self.a * er + self.p * ep
-        dk = 1.0 + p.tau_r * self.a * er - p.tau_p * self.p * ep
-        d2 = -p.tau_r ** 2 * self.a * er + p.tau_p ** 2 * self.p * ep
+        nk, dk = self._values(z)
+        d2 = -p.tau_r ** 2 * self.a * np.exp(-z * p.tau_r) + p.tau_p ** 2 * self.p * np.exp(-z * p.tau_p)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             g = np.abs(dk / nk) + np.sqrt(np.abs(d2 / nk))
         return np.max(np.where(np.isfinite(g), g, np.inf), axis=-1)
@@ -428,10 +426,10 @@ def _modal_zero_counts(b, a, p, tau_r, tau_p, box, hmin, grid=16):
     tau_r |a_k| e^{-alpha tau_r} + tau_p |p_k| e^{-alpha tau_p}`` bounding ``|n_k'|`` on the box,
     ``n_k`` stays in the disc of radius ``0.9 |n_k(z0)|`` about ``n_k(z0)``: no zero on the segment,
     and a phase change under ``asin 0.9 < pi/2`` from either end, which the wrapped difference of
-    the end phases gives.  Other segments are halved.  Returns ``(counts, stuck)``: the counts, and
-    the modes with a segment still unsafe at length ``hmin`` (a zero on the contour), and for each mode a
-    lower bound of the distance from the contour to its zeros inside the box (``M_k`` holds there
-    only; for the zeros outside, an estimate)."""
+    the end phases gives.  Other segments are halved.  Returns ``(counts, stuck, floor)``: the
+    counts; the modes with a segment still unsafe at length ``hmin`` (a zero on the contour); and
+    for each mode a lower bound of the distance from the contour to its zeros inside the box
+    (``M_k`` holds there only; for the zeros outside, an estimate)."""
     alpha, Xb, Yb = box
     nm = b.size
     M = 1.0 + tau_r * np.abs(a) * np.exp(-alpha * tau_r) + tau_p * np.abs(p) * np.exp(-alpha * tau_p)
@@ -453,7 +451,7 @@ def _modal_zero_counts(b, a, p, tau_r, tau_p, box, hmin, grid=16):
         big = np.maximum(np.abs(f0), np.abs(f1))
         safe = M[m] * h < 0.9 * big
         if np.any(safe):
-            np.add.at(total, m[safe], _wrap_angle(np.angle(f1[safe]) - np.angle(f0[safe])))
+            np.add.at(total, m[safe], _wrap(np.angle(f1[safe]) - np.angle(f0[safe])))
             np.minimum.at(floor, m[safe], (big[safe] - M[m[safe]] * h[safe]) / M[m[safe]])
         bad = ~safe
         tiny = bad & (h <= hmin)
@@ -478,6 +476,3 @@ def _modal_zero_counts(b, a, p, tau_r, tau_p, box, hmin, grid=16):
     floor[stuck] = 0.0
     return counts, stuck, floor
 
-
-def _wrap_angle(x):
-    return (x + np.pi) % (2 * np.pi) - np.pi
