@@ -18,7 +18,7 @@ from . import _validate as _v
 from ._delta import LU, CharacteristicMatrix
 from .errors import ConvergenceError, ParameterError
 from .model import PinnedNetwork
-from .spectrum import count_roots_right_of
+from .spectrum import CertificateTooCostly, count_roots_right_of
 
 __all__ = ["PARAMETERS", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT", "Crossing",
            "DelayMargin", "newton", "root_speed", "verify_counts",
@@ -294,6 +294,8 @@ def verify_counts(net, parameter, tau, speed, delta, R):
             calls += 1
             ka = count_roots_right_of(net.replace(**{parameter: tau * (1 + d)}), 0.0)
             return kb, ka, d, calls
+        except CertificateTooCostly:
+            raise
         except ConvergenceError:
             if d >= MAX_VERIFY_DELTA:
                 raise

@@ -54,7 +54,7 @@ import scipy.sparse.linalg as spla
 from . import _run
 from .errors import ConvergenceError
 
-__all__ = ["CharacteristicMatrix", "LU", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY"]
+__all__ = ["CharacteristicMatrix", "LU", "Iterative", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY", "ITERATIVE_MIN_N"]
 
 #: dense networks at least this large and at most this dense are factorised as sparse
 SPARSE_MIN_N = 40
@@ -145,6 +145,156 @@ class LU:
             return np.angle(u).sum() + np.pi * par, np.log(np.abs(u)).sum()
         swaps = np.count_nonzero(self._piv != np.arange(self._piv.size))
         return (np.angle(self._udiag).sum() + np.pi * swaps, np.log(np.abs(self._udiag)).sum())
+
+
+#: sparse networks of at least this many nodes solve ``Delta(sigma) x = b`` in the search's
+#: shift-invert and polish by a preconditioned Krylov method (:class:`Iterative`) instead of a
+#: sparse LU: the LU of a random graph fills like a dense block (E-R, mean degree 3.4, 30 %
+#: pinned: n = 10^4 1.2 s and 334 n entries, n = 3 10^4 41 s and 993 n; n = 10^5 out of
+#: memory), while Jacobi-preconditioned CG reaches 1e-12 in 62-67 steps (9 ms at 10^4, 30 ms at
+#: 3 10^4).  The argument-principle count still needs determinants, i.e. LUs.
+ITERATIVE_MIN_N = 15000
+
+
+class Iterative:
+    """Krylov solves with one ``Delta(lam)`` (sparse), with :class:`LU`'s ``solve`` / ``solve_H``
+    and no determinant.
+
+    Jacobi-preconditioned conjugate gradients when ``Delta`` is real, symmetric and strictly
+    diagonally dominant with a positive diagonal (hence positive definite: ``sigma > 0`` real
+    on an undirected network, the search's first shift); conjugate-orthogonal CG (van der
+    Vorst & Melissen, IEEE Trans. Magn. 26 (1990) 706-708) when it is complex symmetric
+    (an undirected network at a complex point); BiCGSTAB (van der Vorst, SIAM J. Sci. Stat.
+    Comput. 13 (1992) 631-644) otherwise, and as the fallback of the other two.  Each column
+    is iterated to a relative residual ``rtol``; a column that does not get there in
+    ``maxiter`` steps raises :class:`~pinsym.errors.ConvergenceError`.
+    """
+
+    sparse = True
+    singular = False
+
+    def __init__(self, M, rtol=1e-12, maxiter=5000, count=True):
+        if count:
+            _run.tick()
+        self.M = sp.csr_matrix(M)
+        self.MH = self.M.conj().T.tocsr()
+        self.rtol, self.maxiter = float(rtol), int(maxiter)
+        diag = self.M.diagonal()
+        if np.any(diag == 0):
+            diag = np.where(diag == 0, 1.0, diag)
+        self._dinv = 1.0 / diag
+        real = not np.any(self.M.data.imag) if np.iscomplexobj(self.M.data) else True
+        self.symmetric = (abs(self.M - self.M.T) > 0).nnz == 0
+        off = np.asarray(abs(self.M).sum(axis=1)).ravel() - np.abs(self.M.diagonal())
+        self.spd = bool(real and self.symmetric and np.all(diag.real > off))
+        self.steps = 0
+
+    def solve(self, b):
+        """``Delta^{-1} b`` (``b`` a vector or a block of columns)."""
+        return self._solve(self.M, self._dinv, b, hermitian=False)
+
+    def solve_H(self, b):
+        """``Delta^{-H} b``."""
+        return self._solve(self.MH, np.conj(self._dinv), b, hermitian=True)
+
+    def phase_logabs(self, cache=None):
+        raise NotImplementedError("Iterative: no determinant (the count needs an LU)")
+
+    def _solve(self, M, dinv, b, hermitian):
+        b = np.asarray(b, dtype=complex)
+        B = b.reshape(b.shape[0], -1)
+        if self.spd:
+            X, ok = _pcg(M, dinv, B, self.rtol, self.maxiter, conjugate=True)
+        elif self.symmetric:
+            X, ok = _pcg(M, dinv, B, self.rtol, self.maxiter, conjugate=False)
+        else:
+            X, ok = np.zeros_like(B), np.zeros(B.shape[1], dtype=bool)
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            Y, ok2 = _bicgstab(M, dinv, B[:, bad], self.rtol, self.maxiter)
+            X[:, bad] = Y
+            if not ok2.all():
+                raise ConvergenceError(
+                    f"Iterative: the Krylov solve with Delta did not reach a relative residual of "
+                    f"{self.rtol:g} in {self.maxiter} steps (n = {M.shape[0]})",
+                    {"rtol": self.rtol, "maxiter": self.maxiter})
+        return X.reshape(b.shape)
+
+
+def _pcg(M, dinv, B, rtol, maxiter, conjugate):
+    """Jacobi-preconditioned CG (``conjugate``: Hermitian inner products) or COCG (bilinear
+    ones, for complex symmetric ``M``) on the columns of ``B`` at once; ``(X, converged)``."""
+    dot = (lambda u, v: np.einsum("ij,ij->j", u.conj(), v)) if conjugate else \
+        (lambda u, v: np.einsum("ij,ij->j", u, v))
+    X = np.zeros_like(B)
+    R = B.copy()
+    nb = np.linalg.norm(B, axis=0)
+    target = rtol * np.where(nb > 0, nb, 1.0)
+    Z = dinv[:, None] * R
+    P = Z.copy()
+    rz = dot(R, Z)
+    done = np.linalg.norm(R, axis=0) <= target
+    for _ in range(maxiter):
+        if done.all():
+            break
+        Q = M @ P
+        pq = dot(P, Q)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = np.where(done | (pq == 0), 0.0, rz / pq)
+        X += a * P
+        R -= a * Q
+        done = done | (np.linalg.norm(R, axis=0) <= target)
+        Z = dinv[:, None] * R
+        rz_new = dot(R, Z)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            beta = np.where(done | (rz == 0), 0.0, rz_new / rz)
+        if np.any((rz_new == 0) & ~done):
+            break  # breakdown
+        P = Z + beta * P
+        rz = rz_new
+    ok = np.linalg.norm(B - M @ X, axis=0) <= 10 * target  # the true residual, not the recursion's
+    return X, ok
+
+
+def _bicgstab(M, dinv, B, rtol, maxiter):
+    """Jacobi-preconditioned BiCGSTAB on the columns of ``B`` at once; ``(X, converged)``."""
+    def dot(u, v):
+        return np.einsum("ij,ij->j", u.conj(), v)
+    X = np.zeros_like(B)
+    R = B.copy()
+    R0 = R.copy()
+    nb = np.linalg.norm(B, axis=0)
+    target = rtol * np.where(nb > 0, nb, 1.0)
+    rho = alpha = omega = np.ones(B.shape[1], dtype=complex)
+    V = np.zeros_like(B)
+    P = np.zeros_like(B)
+    done = np.linalg.norm(R, axis=0) <= target
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(maxiter):
+            if done.all():
+                break
+            rho_new = dot(R0, R)
+            beta = np.where(done, 0.0, (rho_new / rho) * (alpha / omega))
+            P = R + beta * (P - omega * V)
+            Ph = dinv[:, None] * P
+            V = M @ Ph
+            alpha = np.where(done, 0.0, rho_new / dot(R0, V))
+            S = R - alpha * V
+            X += alpha * Ph
+            sdone = np.linalg.norm(S, axis=0) <= target
+            Sh = dinv[:, None] * S
+            T = M @ Sh
+            tt = dot(T, T)
+            omega = np.where(done | sdone | (tt == 0), 0.0, dot(T, S) / tt)
+            X += omega * Sh
+            R = S - omega * T
+            rho = rho_new
+            done = done | sdone | (np.linalg.norm(R, axis=0) <= target)
+            if not np.all(np.isfinite(X)):
+                break
+            omega = np.where(omega == 0, 1.0, omega)
+    ok = np.isfinite(X).all(axis=0) & (np.linalg.norm(B - M @ X, axis=0) <= 10 * target)
+    return X, ok
 
 
 class CharacteristicMatrix:
@@ -326,6 +476,19 @@ class CharacteristicMatrix:
     def factor(self, lam, er=None, ep=None):
         """:class:`LU` of ``Delta(lam)``."""
         return LU(self.matrix(lam, er, ep), overwrite=True)
+
+    @property
+    def iterative(self):
+        """Whether the search solves with ``Delta`` by :class:`Iterative` (sparse, at least
+        :data:`ITERATIVE_MIN_N` nodes)."""
+        return self.sparse and self.n >= ITERATIVE_MIN_N
+
+    def solver(self, lam, er=None, ep=None):
+        """What solves with ``Delta(lam)`` away from a root (the search's shifts): :meth:`factor`,
+        or :class:`Iterative` for a large sparse network (:attr:`iterative`)."""
+        if self.iterative:
+            return Iterative(self.matrix(lam, er, ep))
+        return self.factor(lam, er, ep)
 
     def null_spaces(self, lam, m=1, iters=2):
         """Right and left null bases ``V``, ``W`` (``n x m``, orthonormal columns) of ``Delta(lam)``

@@ -24,6 +24,12 @@ __all__ = ["History", "Stepper", "GRID_RTOL"]
 #: a delayed time falls on the grid): rounding of ``tau / dt`` stays far below it.
 GRID_RTOL = 1e-9
 
+#: most entries (steps x nodes) advanced per block of steps
+BLOCK_ENTRIES = 2 ** 20
+
+#: sparse networks of at least this many nodes are integrated in reverse Cuthill-McKee order
+REORDER_MIN_N = 20000
+
 
 class History:
     """The initial function in ``y = x - s``; callable on ``t <= 0``."""
@@ -83,6 +89,24 @@ class Stepper:
         n = net.n
         h = dt
         self.n, self.h, self.hist = n, h, hist
+        self.perm = self.order = None
+        if net.is_sparse and n >= REORDER_MIN_N:
+            # nodes in reverse Cuthill-McKee order inside the stepper: the delayed products
+            # read y at a node's neighbours, and this ordering keeps those reads near in memory
+            # (E-R n = 10^5, mean degree 3.4: 21-column product 27 ms -> 11 ms).  The output
+            # (:meth:`external`) is in the caller's order.
+            from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+            from .model import PinnedNetwork
+
+            L = sp.csr_matrix(net.L)
+            pattern = (abs(L) + abs(L.T)).tocsr()
+            p = np.asarray(reverse_cuthill_mckee(pattern, symmetric_mode=True), dtype=np.intp)
+            inv = np.empty_like(p)
+            inv[p] = np.arange(n)
+            self.perm, self.order = p, inv
+            net = PinnedNetwork(L[p][:, p].tocsr(), pinned=np.sort(inv[np.asarray(net.pinned, dtype=np.intp)]),
+                                c=net.c, tau_r=net.tau_r, tau_p=net.tau_p)
         c = net.c if net.m else 0.0
         d = np.asarray(net.pinned_mask)
         idx = np.asarray(net.pinned, dtype=np.intp)
@@ -137,11 +161,12 @@ class Stepper:
             self.groups.append((kind, op, opT, offs))
         if B < 1:
             raise ParameterError(f"dt: {dt!r} exceeds the smallest positive delay")
-        B = max(1, min(B, 2 ** 20 // max(n, 1)))
+        B = max(1, min(B, BLOCK_ENTRIES // max(n, 1)))
         self.block = B
         self.back = back
         self.cap = cap = 2 * (back + B + 2) + 16
         self.Ybuf = np.zeros((cap, n))
+        self._work = np.empty((2, n))
         self.Fbuf = np.zeros((cap, n))
         self.base = -back          # grid index of buffer row 0
         self.k = 0
@@ -157,13 +182,22 @@ class Stepper:
         # for j h < -max_delay, which only off-grid delays reach, so phi is not called there)
         tmin = -net.max_delay
         for j in range(-back, 1):
-            self.Ybuf[j - self.base] = hist(max(j * h, tmin))
+            self.Ybuf[j - self.base] = self._history(max(j * h, tmin))
         y0 = self.Ybuf[-self.base].copy()
         G0, _ = self._forcing(0, 0)
         self.Fbuf[-self.base] = G0[0] - self._apply_M0(y0[None, :])[0]
         self.y = y0
 
     # -------------------------------------------------------------- pieces
+    def _history(self, t):
+        """The history at ``t <= 0`` in the stepper's node order."""
+        v = self.hist(t)
+        return v if self.perm is None else v[self.perm]
+
+    def external(self, Y):
+        """States ``Y`` (rows, or one vector) in the caller's node order (a copy when reordered)."""
+        return Y if self.order is None else Y[..., self.order]
+
     def _apply_M0(self, Y):
         """Rows of ``Y`` times ``M0^T`` (i.e. ``M0 @ y`` for each row ``y``)."""
         if self.mode == "diag":
@@ -194,7 +228,7 @@ class Stepper:
         if sig > 0 and k + i0 < 0:
             # before t = 0: the history itself (the stored y'_0 is y'(0+), not phi'(0-))
             for q in range(min(rows, -(k + i0))):
-                v = self.hist((k + i0 + q + sig) * self.h)
+                v = self._history((k + i0 + q + sig) * self.h)
                 V[q] = v if cols is None else v[cols]
         return V
 
@@ -210,7 +244,9 @@ class Stepper:
                     Gh[:, op] -= self.c * self._delayed(k, b, oh, op)
                 continue
             V = np.concatenate((self._delayed(k, b + 1, o0, None), self._delayed(k, b, oh, None)))
-            G = np.asarray((op @ V.T).T) if sp.issparse(op) else V @ opT
+            # rows contiguous: the steps read G row by row (the transpose of a sparse product
+            # is a strided view, and every elementwise pass over it would miss the cache)
+            G = np.ascontiguousarray((op @ V.T).T) if sp.issparse(op) else V @ opT
             if G0 is None:
                 G0, Gh = G[:b + 1], G[b + 1:]
             else:
@@ -245,14 +281,20 @@ class Stepper:
         Y = self.Ybuf[r:r + b]
         y = self.y
         if self.mode == "diag":
-            F = self.C0 * G0[:-1]
-            F += self.Ch * Gh
-            F += self.C1 * G0[1:]
-            P = self.P
+            # row by row, with one work vector: no (b, n) temporaries (at n = 10^5 their
+            # allocation and passes over memory cost more than the arithmetic)
+            # (the sums in the order P y + ((C0 g0 + Ch gh) + C1 g1), as a block would add them)
+            P, C0, Ch, C1 = self.P, self.C0, self.Ch, self.C1
+            f, t = self._work
             for j in range(b):
                 yj = Y[j]
+                np.multiply(C0, G0[j], out=f)
+                np.multiply(Ch, Gh[j], out=t)
+                f += t
+                np.multiply(C1, G0[j + 1], out=t)
+                f += t
                 np.multiply(P, y, out=yj)
-                yj += F[j]
+                yj += f
                 y = yj
         elif self.mode == "dense":
             F = G0[:-1] @ self.C0T
@@ -275,7 +317,11 @@ class Stepper:
                 Y[j] = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
                 y = Y[j]
         Fd = self.Fbuf[r:r + b]
-        np.subtract(G0[1:], self._apply_M0(Y), out=Fd)
+        if self.mode == "diag":
+            np.multiply(Y, self.M0, out=Fd)
+            np.subtract(G0[1:], Fd, out=Fd)
+        else:
+            np.subtract(G0[1:], self._apply_M0(Y), out=Fd)
         self.y = Y[-1]
         self.k = k + b
         return Y

@@ -15,7 +15,7 @@ from . import _validate as _v
 from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, VERIFY_DELTA, DelayMargin, kit_of, newton,
                         root_speed, verify_counts, zero_delay_bound)
 from .errors import ConvergenceError, ParameterError
-from .spectrum import count_roots_right_of, dominant_root
+from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root
 
 __all__ = ["GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS", "march_margin"]
 
@@ -72,6 +72,8 @@ class _March:
             self._spend()
             try:
                 return count_roots_right_of(self.at(tau), 0.0) > 0
+            except CertificateTooCostly:
+                raise  # (not a root on the axis: no nudge helps)
             except ConvergenceError:
                 tau = tau * (1 + 1e-7 * 10 ** attempt)
         raise ConvergenceError(f"delay_margin: a root stays on the imaginary axis near "

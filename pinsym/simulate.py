@@ -292,7 +292,7 @@ def simulate(net: PinnedNetwork, t_end: float, dt: float | None = None,
         keep = np.append(keep, nsteps)
     xs = np.empty((keep.size, net.n))
     stepper = Stepper(net, dt, hist)
-    xs[0] = stepper.y + s
+    xs[0] = stepper.external(stepper.y) + s
     pos = 1
     k = 0
     while k < nsteps:
@@ -302,7 +302,7 @@ def simulate(net: PinnedNetwork, t_end: float, dt: float | None = None,
         hi = np.searchsorted(keep, k + b, side="right")
         sel = keep[pos:hi]
         if sel.size:
-            xs[pos:hi] = Y[sel - k - 1]
+            xs[pos:hi] = stepper.external(Y[sel - k - 1])
             xs[pos:hi] += s
             pos = hi
         k += b

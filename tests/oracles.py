@@ -66,3 +66,14 @@ def lipschitz_count(f, M, box, hmin=1e-12):
     w = total / np.pi
     assert abs(w - round(w)) < 1e-6, w
     return int(round(w))
+
+
+def torus_all_pinned(m, c, tau, branches=(0,)):
+    """The ``m x m`` periodic grid (every ``L_ii = 4``), every node pinned, ``tau_r = tau_p = tau``:
+    ``lam = W_k(mu tau e^{4 tau}) / tau - 4`` over the adjacency eigenvalues
+    ``mu + c = 2 cos(2 pi i / m) + 2 cos(2 pi j / m)``, known in closed form (no eigensolver), so
+    it serves at sizes where a dense one would not.  The principal branch holds the rightmost
+    root of each mode (Shinozaki & Mori, Automatica 42 (2006) 1791-1799)."""
+    t = 2.0 * np.cos(2.0 * np.pi * np.arange(m) / m)
+    mu = (t[:, None] + t[None, :]).ravel() - c
+    return _sorted([lambertw(mu * tau * np.exp(4.0 * tau), k) / tau - 4.0 for k in branches])

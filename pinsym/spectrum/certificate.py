@@ -36,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _run
+from .. import _delta
 from ..errors import ConvergenceError
 from .lowrank import _count_lowrank, _LowRank
 from .normalisers import _DelayFreeNormaliser, _DiagonalNormaliser, _ModalNormaliser
@@ -94,6 +95,23 @@ class Certificate:
             self._lowrank = _LowRank(self.prob)
         return self._lowrank
 
+    def refusal(self, normaliser="auto"):
+        """The :class:`CertificateTooCostly` a count would raise before its first sample (a
+        network too large for one LU per sample: :attr:`~pinsym._delta.CharacteristicMatrix.iterative`),
+        or ``None``."""
+        prob = self.prob
+        if prob.iterative and not (normaliser in ("auto", "low-rank") and self.lowrank_applies):
+            # one sparse LU per contour sample, and at this size the LU of a random graph fills
+            # like a dense block: refused at once rather than run for hours
+            return CertificateTooCostly(
+                f"count_roots_right_of: n = {prob.n} nodes: the count needs a sparse LU of Delta at "
+                f"every contour sample, and from pinsym._delta.ITERATIVE_MIN_N = {_delta.ITERATIVE_MIN_N} nodes "
+                f"on one LU alone can take minutes (a random graph of 3e4 nodes: 41 s, of 1e5: out of "
+                f"memory); the search's roots are not certified at this size.  Raise "
+                f"pinsym._delta.ITERATIVE_MIN_N to walk the contour anyway",
+                {"n": prob.n, "ITERATIVE_MIN_N": _delta.ITERATIVE_MIN_N})
+        return None
+
     def count(self, alpha, *, known=(), max_points=50000, normaliser="auto", max_seconds=None):
         """Argument-principle count of roots with ``Re lam > alpha``.
 
@@ -123,7 +141,8 @@ class Certificate:
         ------
         CertificateTooCostly
             If the contour would need more than ``max_points`` samples, or more than
-            ``max_seconds``.
+            ``max_seconds``, or the network is too large for an LU per sample
+            (:meth:`refusal`).
         ConvergenceError
             If a root lies on (or within rounding of) the contour.
         """
@@ -131,6 +150,9 @@ class Certificate:
         box = _count_box(prob, alpha)
         if box is None:
             return Count(0)
+        refusal = self.refusal(normaliser)
+        if refusal is not None:
+            raise refusal
         if normaliser == "auto" and self.lowrank_applies:
             normaliser = "low-rank"
         if normaliser == "low-rank":

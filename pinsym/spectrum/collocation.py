@@ -160,7 +160,7 @@ class Collocation:
             core_inv = sla.lu_solve(lu, np.eye(N, dtype=complex), check_finite=False)
         else:
             lu = Md0 = core_inv = None
-        S = p.factor(sigma, er=e["r"], ep=e["p"])
+        S = p.solver(sigma, er=e["r"], ep=e["p"])
         cd = p.c * p.d
         A = p.A
 

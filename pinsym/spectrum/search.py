@@ -45,6 +45,11 @@ from .results import CertificateTooCostly, CertificateWarning, Root
 
 __all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N"]
 
+#: the second polish of a large network's root (when the first, with the shift's
+#: factorisation, strays or stalls) factorises ``Delta`` this far (relative to the scale)
+#: right of the estimate
+RII_RESHIFT = 1e-3
+
 #: up to this size the multiplicity of a root found more than once is checked against the
 #: number of singular values of ``Delta(lam)`` at the rounding level (one dense SVD)
 GEOMETRIC_MAX_N = 600
@@ -190,6 +195,8 @@ class _Search:
         ``certify_seconds`` (``"auto"`` only), a count predicted to take longer is not walked
         (:class:`CertificateTooCostly`, hence a warning)."""
         p = self.prob
+        if verify == "strict" and self.certificate.refusal() is not None:
+            raise self.certificate.refusal()  # before the search, which would be spent for nothing
         if p.delay_free():
             roots = self._no_delay_roots()
             if roots is not None:
@@ -371,6 +378,14 @@ class _Search:
                 continue
             if p.n >= _RII_MIN_N:  # with the factorisation of the shift whose disc found it
                 r = _polish_rii(p, est, g.vector, factors[min(g.runs)])
+                if not r.converged or abs(r.value - est) > 1e-3 * self.scale * max(1.0, abs(r.value) / self.scale):
+                    # far from the shift, with other roots nearer to it than to the estimate,
+                    # the iteration drifts to one of those (a directed network's third root
+                    # pair, 0.16 from the fourth and 0.77 from the shift): again with a
+                    # factorisation next to the estimate, whose rate is that distance over
+                    # the gap to the next root
+                    near = est + RII_RESHIFT * self.scale * max(1.0, abs(est) / self.scale)
+                    r = _polish_rii(p, est, g.vector, p.solver(near))
             else:
                 r = _polish(p, est, g.vector)
             lam = r.value
