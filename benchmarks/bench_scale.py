@@ -1,7 +1,9 @@
 """Benchmark of size: sparse networks of 10^3, 10^4 and 10^5 nodes.
 
 Run: ``python benchmarks/bench_scale.py [--sizes 1000 10000 100000] [--timeout 900]
-[--only dominant_root is_stable ...]``.  Prints a markdown table.
+[--only dominant_root is_stable ...] [--baseline /path/to/old/checkout [--baseline-timeout 120]]``.
+Prints a markdown table; with ``--baseline``, each case is also run on the other checkout
+(``PYTHONPATH``) in the same run, with the ratio of the times.
 
 The network of size ``n`` is the largest component of a ``G(1.04 n, 3.4 / (1.04 n))`` draw
 (mean degree about 3.4), 30 % of its nodes pinned at random, ``c = 2``, ``tau_r = tau_p = 0.1``
@@ -26,8 +28,10 @@ finished.  Targets (issue: scale-out): at ``n = 10^5``, ``dominant_root`` <= 60 
 import argparse
 import json
 import math
+import os
 import subprocess
 import sys
+import tempfile
 import time
 
 CASES = ("dominant_root", "search", "is_stable", "delay_margin", "sweep", "simulate")
@@ -87,11 +91,16 @@ print("RESULT " + json.dumps(out))
 '''
 
 
-def run(n, case, timeout):
+def run(n, case, timeout, pythonpath=None):
     t0 = time.perf_counter()
+    env = dict(os.environ)
+    if pythonpath is not None:
+        env["PYTHONPATH"] = str(pythonpath)
     try:
+        # in a neutral directory: with ``-c`` the working directory comes first on sys.path,
+        # and a checkout there would shadow the baseline's PYTHONPATH
         p = subprocess.run([sys.executable, "-c", CHILD, str(n), case], capture_output=True, text=True,
-                           timeout=timeout)
+                           timeout=timeout, env=env, cwd=tempfile.gettempdir())
     except subprocess.TimeoutExpired:
         return {"n": n, "timeout": timeout, "seconds": time.perf_counter() - t0}
     for line in p.stdout.splitlines():
@@ -116,9 +125,15 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
     ap.add_argument("--timeout", type=float, default=900.0)
     ap.add_argument("--only", nargs="+", choices=CASES, default=list(CASES))
+    ap.add_argument("--baseline", default=None,
+                    help="checkout of the previous version, run beside each case (its time and the ratio)")
+    ap.add_argument("--baseline-timeout", type=float, default=None,
+                    help="time limit of the baseline's runs (default: --timeout)")
     args = ap.parse_args()
-    print("| case | n | build s | s | peak MiB | certified | result |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+    btime = args.timeout if args.baseline_timeout is None else args.baseline_timeout
+    extra = " baseline s | ratio |" if args.baseline else ""
+    print("| case | n | build s | s | peak MiB | certified | result |" + extra)
+    print("| --- | --- | --- | --- | --- | --- | --- |" + (" --- | --- |" if args.baseline else ""))
     done = {}
     for case in args.only:
         for n in args.sizes:
@@ -135,8 +150,17 @@ def main():
                     text += f" (warning: {r['warnings'][0]})"
                 cert, secs = r.get("certified"), r["seconds"]
                 done.setdefault(case, []).append((r["n"], secs, cert))
-            print(f"| {case} | {r.get('n', n)} | {r.get('build', float('nan')):.1f} | {secs:.1f} | "
-                  f"{r.get('maxrss_mib', float('nan')):.0f} | {cert} | {text} |", flush=True)
+            row = (f"| {case} | {r.get('n', n)} | {r.get('build', float('nan')):.1f} | {secs:.1f} | "
+                   f"{r.get('maxrss_mib', float('nan')):.0f} | {cert} | {text} |")
+            if args.baseline:
+                b = run(n, case, btime + 30, pythonpath=os.path.abspath(args.baseline))
+                if "timeout" in b:
+                    row += f" > {btime:.0f} | < {secs / btime:.2f} |"
+                elif "error" in b:
+                    row += f" {b['error'][:60]} | - |"
+                else:
+                    row += f" {b['seconds']:.1f} | {secs / b['seconds']:.2f} |"
+            print(row, flush=True)
     print()
     print("| case | growth exponent d log t / d log n |")
     print("| --- | --- |")
