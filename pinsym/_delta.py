@@ -150,8 +150,8 @@ class LU:
 #: sparse networks of at least this many nodes solve ``Delta(sigma) x = b`` in the search's
 #: shift-invert and polish by a preconditioned Krylov method (:class:`Iterative`) instead of a
 #: sparse LU: the LU of a random graph fills like a dense block (E-R, mean degree 3.4, 30 %
-#: pinned: n = 10^4 1.2 s and 334 n entries, n = 3 10^4 41 s and 993 n; n = 10^5 out of
-#: memory), while Jacobi-preconditioned CG reaches 1e-12 in 62-67 steps (9 ms at 10^4, 30 ms at
+#: pinned: n = 10^4 1.2 s and 334 n entries, n = 3 10^4 41 s and 993 n; n = 10^5 unfinished
+#: after 10 min), while Jacobi-preconditioned CG reaches 1e-12 in 62-67 steps (9 ms at 10^4, 30 ms at
 #: 3 10^4).  The argument-principle count still needs determinants, i.e. LUs.
 ITERATIVE_MIN_N = 15000
 

@@ -96,7 +96,8 @@ def _network_arguments(a, c_required):
                         "(default, as for multigraphs; a note says which) or refuse")
     a.add_argument("--weight", default="weight", help="edge attribute holding weights (default: weight)")
     a.add_argument("--pinned", required=c_required is not True, default=None,
-                   help="comma-separated pinned node labels, e.g. 0,5" + (" (with --suggest-pins: optional, "
+                   help="comma-separated pinned node labels, e.g. 0,5, or @FILE: the labels in a file "
+                        "(commas or whitespace)" + (" (with --suggest-pins: optional, "
                                                                        "nodes to keep)" if c_required else ""))
     if c_required:
         a.add_argument("--c", type=float, required=True, help="pinning strength c >= 0")
@@ -175,6 +176,14 @@ def _integer_labels(G):
 
 
 def _parse_pinned(text, G):
+    if text.startswith("@"):
+        # a file of labels (commas or whitespace): a list of thousands of nodes exceeds the
+        # length the shell allows one argument (128 KiB on Linux)
+        try:
+            with open(text[1:], encoding="utf-8") as fh:
+                text = fh.read().replace("\n", ",").replace("\t", ",").replace(" ", ",")
+        except OSError as exc:
+            raise PinsymError(f"pinned: cannot read the file {text[1:]!r} ({exc.strerror})") from None
     labels = [t.strip() for t in text.split(",") if t.strip()]
     if not labels:
         raise PinsymError(f"pinned: expected comma-separated node labels, got {text!r}")
@@ -271,7 +280,9 @@ def _analyze(args):
         print(json.dumps(result))
         return 0
     kind = "directed" if G.is_directed() else "undirected"
-    print(f"network: {args.graph} (n = {net.n}, {kind}), pinned {[p for p in pinned]}, c = {net.c:g}, "
+    shown_pins = f"{[p for p in pinned]}" if len(pinned) <= 20 else \
+        f"{len(pinned)} nodes [{', '.join(map(str, pinned[:10]))}, ...]"
+    print(f"network: {args.graph} (n = {net.n}, {kind}), pinned {shown_pins}, c = {net.c:g}, "
           f"tau_r = {net.tau_r:g}, tau_p = {net.tau_p:g}")
     print(f"{'#':>3}  {'Re lambda':>22}  {'Im lambda':>22}  {'mult':>4}  {'residual':>9}  certified")
     for i, r in enumerate(roots, 1):

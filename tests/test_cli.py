@@ -115,6 +115,24 @@ def test_analyze_edge_list_and_graphml_files(capsys, tmp_path):
     assert abs(outs[0]["roots"][0]["re"] - outs[1]["roots"][0]["re"]) < 1e-13
 
 
+def test_analyze_reads_pinned_nodes_from_a_file(capsys, tmp_path):
+    # thousands of labels exceed the length of one shell argument (128 KiB): --pinned @FILE,
+    # commas or whitespace; the same roots as the labels given inline, and a long list is
+    # abbreviated in the text output
+    f = tmp_path / "pins.txt"
+    f.write_text("0 2\n4,6\t8 10, 12 14 16 18 20 22 24 26 28 30 32 34 36 38 40\n")
+    inline = ",".join(str(i) for i in range(0, 41, 2))
+    base = ["analyze", "--graph", "ring:60", "--c", "1", "--tau-p", "0.5", "--k", "2"]
+    code_a, out_a, err_a = run(base + ["--pinned", f"@{f}", "--json"], capsys)
+    code_b, out_b, err_b = run(base + ["--pinned", inline, "--json"], capsys)
+    assert code_a == code_b == 0, err_a + err_b
+    a, b = json.loads(out_a), json.loads(out_b)
+    assert a["pinned"] == b["pinned"] == list(range(0, 41, 2))
+    assert a["roots"] == b["roots"]
+    code, out, err = run(base + ["--pinned", f"@{f}"], capsys)
+    assert code == 0 and "pinned 21 nodes [0, 2, 4, 6, 8, 10, 12, 14, 16, 18, ...]" in out
+
+
 def test_analyze_reports_H_failure(capsys):
     code, out, _ = run(["analyze", "--graph", "er:20:0.05:0", "--pinned", "0", "--c", "1", "--json"], capsys)
     # er:N:p:seed draws a connected instance, so (H) holds with any single pin
@@ -131,6 +149,7 @@ def test_analyze_reports_H_failure(capsys):
     (["analyze", "--graph", "ring:5", "--pinned", "0", "--c", "abc"], "invalid float"),
     (["analyze", "--graph", "ring:5", "--c", "1"], "required"),
     (["analyze", "--graph", "ring:5", "--pinned", "0", "--c", "1", "--k", "0"], "k"),
+    (["analyze", "--graph", "ring:5", "--pinned", "@/no/such/pins.txt", "--c", "1"], "pinned: cannot read"),
     (["frobnicate"], "invalid choice"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv, match, capsys):

@@ -106,8 +106,8 @@ class Certificate:
             return CertificateTooCostly(
                 f"count_roots_right_of: n = {prob.n} nodes: the count needs a sparse LU of Delta at "
                 f"every contour sample, and from pinsym._delta.ITERATIVE_MIN_N = {_delta.ITERATIVE_MIN_N} nodes "
-                f"on one LU alone can take minutes (a random graph of 3e4 nodes: 41 s, of 1e5: out of "
-                f"memory); the search's roots are not certified at this size.  Raise "
+                f"on one LU alone can take minutes (a random graph of 3e4 nodes: 41 s, of 1e5: "
+                f"unfinished after 10 min); the search's roots are not certified at this size.  Raise "
                 f"pinsym._delta.ITERATIVE_MIN_N to walk the contour anyway",
                 {"n": prob.n, "ITERATIVE_MIN_N": _delta.ITERATIVE_MIN_N})
         return None
