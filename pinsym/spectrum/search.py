@@ -45,6 +45,9 @@ from .results import CertificateTooCostly, CertificateWarning, Root
 
 __all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N"]
 
+#: fewest Arnoldi vectors kept between restarts
+ARNOLDI_NCV_MIN = 20
+
 #: the second polish of a large network's root (when the first, with the shift's
 #: factorisation, strays or stalls) factorises ``Delta`` this far (relative to the scale)
 #: right of the estimate
@@ -144,7 +147,7 @@ class _ArnoldiRuns:
             return ArnoldiRun(ev, V[: self.prob.n, :], np.inf, S)
         nev = min(nev, size - 2)
         op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
-        ncv = min(size, max(2 * nev + 1, 20))
+        ncv = min(size, max(2 * nev + 1, ARNOLDI_NCV_MIN))
         rng = np.random.default_rng(2024)
         v0 = rng.standard_normal(size) + 0j
         try:
