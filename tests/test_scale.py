@@ -103,6 +103,7 @@ def test_search_with_krylov_solves_matches_the_certified_search(monkeypatch, dir
     assert all(r.certified for r in ref)
     monkeypatch.setattr(_delta, "ITERATIVE_MIN_N", 100 if krylov else 10 ** 9)
     monkeypatch.setattr(_search, "_RII_MIN_N", 100)
+    monkeypatch.setattr(_search, "EXTRA_DISCS_MAX_N", 100)  # as at that size: no extra discs
     calls = []
     real_init = Iterative.__init__
 

@@ -45,6 +45,9 @@ from .results import CertificateTooCostly, CertificateWarning, Root
 
 __all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N"]
 
+#: networks below this size get the uncertified search's extra discs (:meth:`_Search._uncovered`)
+EXTRA_DISCS_MAX_N = 3000
+
 #: fewest Arnoldi vectors kept between restarts
 ARNOLDI_NCV_MIN = 20
 
@@ -208,7 +211,7 @@ class _Search:
         state = self._converge(k)
         out = _take(state.roots, k)
         _run.note(roots_found=len(out))
-        if not verify and state.coll.N and p.n < _RII_MIN_N:
+        if not verify and state.coll.N and p.n < EXTRA_DISCS_MAX_N:
             # without the certificate, cover the root box right of the k-th root with up to four
             # more Arnoldi discs: insurance, not a guarantee (on 150 random networks the search
             # alone missed the dominant root 15 times, with the discs 3 times).  Not for large
