@@ -24,8 +24,10 @@ __all__ = ["History", "Stepper", "GRID_RTOL"]
 #: a delayed time falls on the grid): rounding of ``tau / dt`` stays far below it.
 GRID_RTOL = 1e-9
 
-#: most entries (steps x nodes) advanced per block of steps
-BLOCK_ENTRIES = 2 ** 20
+#: most entries (steps x nodes) advanced per block of steps: 2^19 keeps a block of a 10^5-node
+#: network within the cache (t_end = 5 there: 2.2-2.5 s, against 3.0-3.7 s with 2^20 and 3.4 s
+#: with 2^17); smaller networks are limited by the delay instead
+BLOCK_ENTRIES = 2 ** 19
 
 #: sparse networks of at least this many nodes are integrated in reverse Cuthill-McKee order
 REORDER_MIN_N = 20000
