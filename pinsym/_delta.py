@@ -167,7 +167,10 @@ class Iterative:
     (an undirected network at a complex point); BiCGSTAB (van der Vorst, SIAM J. Sci. Stat.
     Comput. 13 (1992) 631-644) otherwise, and as the fallback of the other two.  Each column
     is iterated to a relative residual ``rtol``; a column that does not get there in
-    ``maxiter`` steps raises :class:`~pinsym.errors.ConvergenceError`.
+    ``maxiter`` steps raises :class:`~pinsym.errors.ConvergenceError`.  (Written here rather than
+    taken from scipy.sparse.linalg: blocks of right-hand sides at once, convergence judged on
+    the true residual, and no dependence on the ``tol``/``rtol`` keyword that changed across
+    the scipy versions this package allows.)
     """
 
     sparse = True
@@ -187,20 +190,19 @@ class Iterative:
         self.symmetric = (abs(self.M - self.M.T) > 0).nnz == 0
         off = np.asarray(abs(self.M).sum(axis=1)).ravel() - np.abs(self.M.diagonal())
         self.spd = bool(real and self.symmetric and np.all(diag.real > off))
-        self.steps = 0
 
     def solve(self, b):
         """``Delta^{-1} b`` (``b`` a vector or a block of columns)."""
-        return self._solve(self.M, self._dinv, b, hermitian=False)
+        return self._solve(self.M, self._dinv, b)
 
     def solve_H(self, b):
         """``Delta^{-H} b``."""
-        return self._solve(self.MH, np.conj(self._dinv), b, hermitian=True)
+        return self._solve(self.MH, np.conj(self._dinv), b)
 
     def phase_logabs(self, cache=None):
         raise NotImplementedError("Iterative: no determinant (the count needs an LU)")
 
-    def _solve(self, M, dinv, b, hermitian):
+    def _solve(self, M, dinv, b):
         b = np.asarray(b, dtype=complex)
         B = b.reshape(b.shape[0], -1)
         if self.spd:

@@ -181,7 +181,7 @@ def _parse_pinned(text, G):
         # length the shell allows one argument (128 KiB on Linux)
         try:
             with open(text[1:], encoding="utf-8") as fh:
-                text = fh.read().replace("\n", ",").replace("\t", ",").replace(" ", ",")
+                text = ",".join(fh.read().split())
         except OSError as exc:
             raise PinsymError(f"pinned: cannot read the file {text[1:]!r} ({exc.strerror})") from None
     labels = [t.strip() for t in text.split(",") if t.strip()]

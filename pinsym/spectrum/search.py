@@ -201,8 +201,9 @@ class _Search:
         ``certify_seconds`` (``"auto"`` only), a count predicted to take longer is not walked
         (:class:`CertificateTooCostly`, hence a warning)."""
         p = self.prob
-        if verify == "strict" and self.certificate.refusal() is not None:
-            raise self.certificate.refusal()  # before the search, which would be spent for nothing
+        refusal = self.certificate.refusal() if verify == "strict" else None
+        if refusal is not None:
+            raise refusal  # before the search, which would be spent for nothing
         if p.delay_free():
             roots = self._no_delay_roots()
             if roots is not None:
