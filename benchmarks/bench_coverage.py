@@ -1,13 +1,14 @@
 """How often the uncertified search misses the dominant root (run by hand:
-``python benchmarks/bench_coverage.py [--networks 150]``).
+``python benchmarks/bench_coverage.py [--networks 150] [--sizes 5 40]``).
 
-Random networks (G(n, p) with n in [5, 40), directed or not, every source component and one to
-three more nodes pinned, c in [0.1, 8], tau_r in [0, 1], tau_p in [0, 2]; seeded).  The
-reference is the certified ``dominant_root(net, verify=True)`` (collocation search checked by
-the argument-principle count); cases the certificate cannot afford are skipped.  Rows:
+Random networks (G(n, p) with n in [5, 40) by default, directed or not, every source component
+and one to three more nodes pinned, c in [0.1, 8], tau_r in [0, 1], tau_p in [0, 2]; seeded).
+The reference is the certified ``dominant_root(net, verify=True)`` (collocation search checked
+by the argument-principle count); cases the certificate cannot afford are skipped.  Rows:
 ``verify=False`` with ``pinsym.spectrum.UNCERTIFIED_EXTRA_DISCS`` = 0 (the first Arnoldi disc
-only) and = 4 (the default), each with its number of wrong dominant roots (real part off by more
-than 1e-8 relative) and its median time per network.  The results kept between calls
+only; the default) or = 4, with or without the check against the rightmost collocation
+eigenvalues (``pinsym.spectrum.search.RIGHTWARD_CHECK``; on by default), each with its number of wrong dominant roots (real
+part off by more than 1e-8 relative) and its median time per network.  The results kept between calls
 (``pinsym.spectrum.memo``) are forgotten before each uncertified call, which would otherwise
 return the certified reference.
 """
@@ -20,7 +21,7 @@ import time
 import warnings
 
 
-def networks(count):
+def networks(count, sizes=(5, 40)):
     import networkx as nx
     import numpy as np
 
@@ -28,9 +29,11 @@ def networks(count):
 
     rng = np.random.default_rng(7)
     for _ in range(count):
-        n = int(rng.integers(5, 40))
+        n = int(rng.integers(*sizes))
         directed = bool(rng.integers(2))
-        G = nx.gnp_random_graph(n, rng.uniform(0.05, 0.4), seed=int(rng.integers(10 ** 6)), directed=directed)
+        # mean degree 2 to 16 (small networks: edge probability 0.05 to 0.4, as before)
+        prob = rng.uniform(0.05, 0.4) if sizes[1] <= 40 else rng.uniform(2.0, 16.0) / n
+        G = nx.gnp_random_graph(n, prob, seed=int(rng.integers(10 ** 6)), directed=directed)
         probe = ps.PinnedNetwork.from_graph(G)
         extra = rng.choice(n, int(rng.integers(1, 4)), replace=False).tolist()
         pinned = sorted({comp[0] for comp in probe.source_components()} | set(extra))
@@ -41,25 +44,31 @@ def networks(count):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--networks", type=int, default=150)
+    ap.add_argument("--sizes", type=int, nargs=2, default=(5, 40), metavar=("MIN", "MAX"),
+                    help="node counts drawn from [MIN, MAX) (default 5 40; above 40 the mean "
+                         "degree is drawn from [2, 16])")
     args = ap.parse_args()
 
     import pinsym as ps
     from pinsym import spectrum
 
     refs = []
-    for net in networks(args.networks):
+    for net in networks(args.networks, tuple(args.sizes)):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             try:
                 refs.append((net, ps.dominant_root(net, verify=True).value))
             except ps.PinsymError:
                 continue
-    default = spectrum.UNCERTIFIED_EXTRA_DISCS
-    print("| extra discs | wrong dominant root | networks | median time (verify=False) |")
-    print("|---|---|---|---|")
+    from pinsym.spectrum import search
+
+    default_discs, default_check = spectrum.UNCERTIFIED_EXTRA_DISCS, search.RIGHTWARD_CHECK
+    print("| extra discs | rightward check | wrong dominant root | networks | median time (verify=False) |")
+    print("|---|---|---|---|---|")
     try:
-        for discs in (0, default):
+        for discs, rightward in ((0, False), (4, False), (0, True), (4, True)):
             spectrum.UNCERTIFIED_EXTRA_DISCS = discs
+            search.RIGHTWARD_CHECK = rightward
             wrong, times = 0, []
             for net, ref in refs:
                 spectrum.cache_clear()  # the search from scratch, not the certified result kept
@@ -67,9 +76,10 @@ def main():
                 r = ps.dominant_root(net, verify=False).value
                 times.append(time.perf_counter() - t0)
                 wrong += abs(r.real - ref.real) > 1e-8 * max(1.0, abs(ref))
-            print(f"| {discs} | {wrong} | {len(refs)} | {statistics.median(times) * 1e3:.1f} ms |")
+            print(f"| {discs} | {'yes' if rightward else 'no'} | {wrong} | {len(refs)} | "
+                  f"{statistics.median(times) * 1e3:.1f} ms |", flush=True)
     finally:
-        spectrum.UNCERTIFIED_EXTRA_DISCS = default
+        spectrum.UNCERTIFIED_EXTRA_DISCS, search.RIGHTWARD_CHECK = default_discs, default_check
 
 
 if __name__ == "__main__":

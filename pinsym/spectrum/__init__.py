@@ -89,6 +89,7 @@ from .._run import BudgetExceeded
 from ..errors import ParameterError
 from . import blocks as _blocks
 from . import memo as _memo
+from . import search as _search_module
 from .certificate import VERIFY_MAX_N, Certificate, _count_axis
 from .memo import cache_clear
 from .polish import _refine_mp
@@ -179,9 +180,11 @@ def root_bound(net: PinnedNetwork | CharacteristicMatrix, alpha: float = 0.0) ->
 
 
 #: without the certificate (``verify=False``), networks of fewer than 3000 nodes get up to this
-#: many more Arnoldi discs over the root box (see ``benchmarks/bench_coverage.py``); read at
-#: each call of :func:`rightmost_roots`, so that the benchmark can set it
-UNCERTIFIED_EXTRA_DISCS = 4
+#: many more Arnoldi discs over the root box (see ``benchmarks/bench_coverage.py``): 0, since
+#: the search checks its roots against the rightmost collocation eigenvalues instead
+#: (``pinsym.spectrum.search.RIGHTWARD_CHECK``), which missed fewer dominant roots at less cost;
+#: read at each call of :func:`rightmost_roots`, so that the benchmark can set it
+UNCERTIFIED_EXTRA_DISCS = 0
 
 #: with ``verify=None`` (the default) a certificate whose contour is predicted to take longer
 #: than this many seconds is not walked: ``rightmost_roots`` and ``dominant_root`` return their
@@ -532,10 +535,11 @@ def _rightmost(kit, k, mode, scope, what, run):
     or the same request's result kept from an earlier call; a request without certificate is
     also answered by a certified result of the same ``k``."""
     memo = _memo.entry(kit)
-    key = (k, mode, scope if mode else "all", UNCERTIFIED_EXTRA_DISCS)  # (no certificate: no scope)
+    key = (k, mode, scope if mode else "all", UNCERTIFIED_EXTRA_DISCS,  # (no certificate: no scope)
+           _search_module.RIGHTWARD_CHECK)
     out = memo.results.get(key)
     if out is None and not mode:
-        kept = [v for (kk, m, _s, _e), v in memo.results.items() if kk == k and m and v[0].certified]
+        kept = [v for (kk, m, *_rest), v in memo.results.items() if kk == k and m and v[0].certified]
         out = max(kept, key=lambda v: sum(r.certified for r in v)) if kept else None
     if out is None:
         with _run.engine_call(what, kit.n, **run):

@@ -21,6 +21,7 @@ where ``e_k(sigma)`` is the collocation approximation of ``exp(-sigma tau_k)``, 
 :class:`Collocation`             the collocated generator of one network with ``N`` intervals
 :meth:`Collocation.dense_matrix` its full matrix of order ``n (N + 1)``
 :meth:`Collocation.shift_invert` ``(A_N - sigma I)^{-1}`` as a function, and ``S(sigma)``'s LU
+:meth:`Collocation.rightward`    the rightmost eigenvalues, by Arnoldi on a Runge--Kutta step
 :func:`cheb`                     Chebyshev points and differentiation matrix
 :func:`lagrange_row`             the Lagrange basis on Chebyshev points at one point
 ===============================  ==================================================================
@@ -183,3 +184,130 @@ class Collocation:
             return out
 
         return apply, S
+
+    # ---------------------------------------------------------------- the rightmost eigenvalues
+    def _generator(self):
+        """``f(U, out)``: ``out = A_N U`` for real states ``U`` of shape ``(N + 1, n)`` (row ``j``
+        the value at ``theta_j``, row 0 at ``theta = 0``): ``O(n N^2 + nnz A)`` per product."""
+        p, N = self.prob, self.N
+        A, k, cd = p.A, p.k, p.c * p.d
+        D1 = self.Dt[1:]
+        rows = [self.ell[name] for name in ("r", "p") if name in self.ell]
+        R = np.array(rows) if rows else None
+        ir = 0 if "r" in self.ell else None
+        ip = (1 if ir is not None else 0) if "p" in self.ell else None
+
+        def f(U, out):
+            np.matmul(D1, U, out=out[1:])
+            Z = R @ U if R is not None else None
+            ur = Z[ir] if ir is not None else U[0]
+            up = Z[ip] if ip is not None else U[0]
+            out[0] = _times(A, ur)
+            out[0] -= k * U[0]
+            out[0] -= cd * up
+
+        return f
+
+    def step_bound(self):
+        """An estimate ``rho`` of the spectral radius of ``A_N``: the scalar core's (the spurious
+        eigenvalues, of order ``N^2 / tau``) plus a Gershgorin bound of the network's row, with
+        the Lebesgue sums of the interpolation rows."""
+        p = self.prob
+        core = float(np.max(np.abs(np.linalg.eigvals(self.Dt[1:, 1:])))) if self.N else 0.0
+        lr = float(np.abs(self.ell["r"]).sum()) if "r" in self.ell else 1.0
+        lp = float(np.abs(self.ell["p"]).sum()) if "p" in self.ell else 1.0
+        absrow = np.asarray(abs(p.A).sum(axis=1)).ravel()
+        net = float(np.max(p.k + absrow * lr + p.c * p.d * lp, initial=0.0))
+        return core + net
+
+    def rightward(self, nev, tol=1e-6, seed=2024, ncv=None, steps=1):
+        """The ``nev`` rightmost eigenvalues of ``A_N``, whatever their imaginary parts.
+
+        Shift-invert Arnoldi finds the eigenvalues nearest a shift; a large network has so many
+        roots near the origin that a complex pair farther up but farther right is not among
+        them.  The exponential orders by real part: ``|e^{h lam}| = e^{h Re lam}``.  Arnoldi
+        (ARPACK, largest modulus) runs on one classical Runge--Kutta step ``R(h A_N)`` of
+        ``e^{h A_N}`` with ``h = 2.5 / rho`` (:meth:`step_bound`), inside the method's stability
+        region for every eigenvalue, so the spurious ones far left are damped and
+        ``|R(h lam)| = e^{h Re lam} (1 + O((h |lam|)^5))`` keeps the order of the rightmost.  Each
+        Ritz vector's Rayleigh quotient on ``A_N`` is the estimate.  If a Ritz value is not
+        the Runge--Kutta image of its estimate (an eigenvalue outside the stability region, where
+        the bound was too small), the step is halved and the run repeated.
+
+        Returns ``(values, vectors, residuals)``, rightmost first: the estimates, their vectors'
+        first ``n`` components (the value at ``theta = 0``) as columns, and the residual norms
+        ``||A_N v - lam v||`` of the unit Ritz vectors; fewer than ``nev`` when ARPACK stops
+        early.
+        """
+        import scipy.sparse.linalg as spla
+        from threadpoolctl import threadpool_limits
+
+        # the products have a core of N + 1 rows: with two OpenBLAS threads each took 7 times
+        # as long (1e4 nodes: 1.9 ms against 0.29 ms; the run 7.9 s against 2.3 s)
+        with threadpool_limits(limits=1, user_api="blas"):
+            return self._rightward(nev, tol, seed, ncv, steps, spla)
+
+    def _rightward(self, nev, tol, seed, ncv, steps, spla):
+        p, n, N = self.prob, self.prob.n, self.N
+        size = self.size
+        nev = min(nev, size - 2)
+        f = self._generator()
+        h = 2.5 / max(self.step_bound(), 1e-300)
+        rng = np.random.default_rng(seed)
+        v0 = rng.standard_normal(size)
+        K1, K2, W = (np.empty((N + 1, n)) for _ in range(3))
+
+        for _attempt in range(4):
+            def rk4(x, h=h):
+                # x + h/6 (k1 + 2 k2 + 2 k3 + k4) with two work arrays
+                f(x, K1)
+                acc = x + (h / 6.0) * K1
+                np.multiply(K1, 0.5 * h, out=W)
+                np.add(W, x, out=W)
+                f(W, K2)
+                acc += (h / 3.0) * K2
+                np.multiply(K2, 0.5 * h, out=W)
+                np.add(W, x, out=W)
+                f(W, K1)
+                acc += (h / 3.0) * K1
+                np.multiply(K1, h, out=W)
+                np.add(W, x, out=W)
+                f(W, K2)
+                acc += (h / 6.0) * K2
+                return acc
+
+            def step(x):
+                _run.tick(0)
+                x = np.asarray(x, dtype=float).reshape(N + 1, n)
+                for _ in range(steps):
+                    x = rk4(x)
+                return x.ravel()
+
+            op = spla.LinearOperator((size, size), matvec=step, dtype=float)
+            ncv = min(size, ncv or max(2 * nev + 1, 20))
+            try:
+                mu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=tol, maxiter=4000)
+            except spla.ArpackNoConvergence as exc:
+                mu, V = exc.eigenvalues, exc.eigenvectors
+            lam = np.empty(mu.size, dtype=complex)
+            res = np.empty(mu.size)
+            AV = np.empty((N + 1, n))
+            ok = True
+            for j in range(mu.size):
+                v = V[:, j] / np.linalg.norm(V[:, j])
+                # A_N is real: its product with a complex vector, by parts
+                f(np.ascontiguousarray(v.real).reshape(N + 1, n), AV)
+                w = AV.ravel().copy()
+                f(np.ascontiguousarray(v.imag).reshape(N + 1, n), AV)
+                w = w + 1j * AV.ravel()
+                lam[j] = np.vdot(v, w)
+                res[j] = np.linalg.norm(w - lam[j] * v)
+                z = h * lam[j]
+                r = (1 + z + z * z / 2 + z ** 3 / 6 + z ** 4 / 24) ** steps
+                if not abs(abs(r) - abs(mu[j])) <= 1e-3 * max(abs(mu[j]), 1.0):
+                    ok = False
+            if ok:
+                break
+            h /= 2.0
+        order = np.argsort(-lam.real, kind="stable")
+        return lam[order], V[:n, order], res[order]

@@ -45,11 +45,30 @@ from .results import CertificateTooCostly, CertificateWarning, Root
 
 __all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N"]
 
-#: networks below this size get the uncertified search's extra discs (:meth:`_Search._uncovered`)
+#: networks below this size get the uncertified search's extra discs if asked
+#: (:meth:`_Search._uncovered`; :data:`pinsym.spectrum.UNCERTIFIED_EXTRA_DISCS`)
 EXTRA_DISCS_MAX_N = 3000
 
 #: fewest Arnoldi vectors kept between restarts
 ARNOLDI_NCV_MIN = 20
+
+#: ARPACK's relative tolerance for the rightmost eigenvalues (:meth:`Collocation.rightward`)
+#: that large networks' uncertified search checks its roots against: estimates, not roots
+#: (1e-3: the dominant root of the 1e5-node benchmark network to 4e-4, in 22 s; 1e-4: to
+#: 1e-5, in 82 s)
+RIGHTWARD_TOL = 1e-3
+
+#: the collocation intervals of that check (at most those of the search): the dominant roots
+#: of a delay equation lie on the first branches, ``|Im lam| tau < pi`` or so, which 8
+#: Chebyshev intervals resolve to far better than a disc needs; its cost grows like ``N^2``
+#: (the step follows the stiffness ``N^2 / tau``; 16 intervals: 8.9 s against 1.6 s at 10^4 nodes)
+RIGHTWARD_N = 8
+
+#: whether the search without certificate checks its roots against the rightmost collocation
+#: eigenvalues (:meth:`_Search._rightward`): on ``benchmarks/bench_coverage.py``'s random
+#: networks it missed no dominant root where the four extra discs missed one in 40 networks of
+#: 100-400 nodes, at half their time (read at each search, so that the benchmark can unset it)
+RIGHTWARD_CHECK = True
 
 #: the second polish of a large network's root (when the first, with the shift's
 #: factorisation, strays or stalls) factorises ``Delta`` this far (relative to the scale)
@@ -140,6 +159,14 @@ class _ArnoldiRuns:
             self._runs[key] = self._run(coll, sigma, nev)
         return self._runs[key]
 
+    def rightward(self, coll, nev):
+        """``coll``'s ``nev`` rightmost eigenvalues (:meth:`Collocation.rightward`), computed once:
+        ``(values, vectors, residuals)``."""
+        key = (coll.N, "rightward", nev)
+        if key not in self._runs:
+            self._runs[key] = coll.rightward(nev, tol=RIGHTWARD_TOL)
+        return self._runs[key]
+
     def _run(self, coll, sigma, nev):
         apply, S = coll.shift_invert(sigma)
         size = coll.size
@@ -212,14 +239,18 @@ class _Search:
         state = self._converge(k)
         out = _take(state.roots, k)
         _run.note(roots_found=len(out))
-        if not verify and state.coll.N and p.n < EXTRA_DISCS_MAX_N:
+        if not verify and RIGHTWARD_CHECK and state.coll.N and all(np.isfinite(r) for _s, r in state.discs):
+            # (a disc of infinite radius: every collocation eigenvalue was computed)
+            state, out = self._rightward(state, k, out)
+        if not verify and extra_discs and state.coll.N and p.n < EXTRA_DISCS_MAX_N:
             # without the certificate, cover the root box right of the k-th root with up to four
             # more Arnoldi discs: insurance, not a guarantee (on 150 random networks the search
             # alone missed the dominant root 15 times, with the discs 3 times).  Not for large
             # networks, where the discs are tiny and each costs seconds.
             extra = self._uncovered(out, state.discs, max_extra=extra_discs)
-            if extra:
-                state = self._explore(state.coll, k, state.nev, extra_shifts=extra)
+            if extra:  # (with the shifts explored before: the rightward check's)
+                state = self._explore(state.coll, k, state.nev,
+                                      extra_shifts=[sh for sh, _r in state.discs[1:]] + extra)
                 out = _take(state.roots, k)
         if verify:
             try:
@@ -262,6 +293,41 @@ class _Search:
                         {"N": N, "found": sum(r.multiplicity for r in state.roots), "k": k})
                 return state
             N *= 2
+
+    def _rightward(self, state, k, out):
+        """Large networks without the certificate: the rightmost collocation eigenvalues whatever
+        their imaginary parts (:meth:`Collocation.rightward`), against the roots found near the
+        shift.  Such a network has so many roots near the origin that the shift's disc is small,
+        and a complex pair farther up but farther right is not in it (an E-R network of 4981
+        nodes, ``tau_p = 2``: -0.0981 found, 0.2354 + 0.9940j the dominant root).  An estimate
+        right of the ``k``-th root that is none of the roots found (farther from each than its
+        residual) becomes the shift of one more Arnoldi disc, whose roots are polished as
+        usual; at most three such discs.  Returns the last :class:`Exploration` and its first
+        ``k`` roots."""
+        coll = state.coll
+        _run.stage("searching: the rightmost eigenvalues (Arnoldi on a Runge-Kutta step)")
+        check = coll if coll.N <= RIGHTWARD_N else Collocation(self.prob, RIGHTWARD_N)
+        lam, _V, res = self.runs.rightward(check, min(k + 3, 12))
+        before = [sh for sh, _r in state.discs[1:]]
+        shifts = []
+        for _ in range(3):
+            alpha = min(r.value.real for r in out)
+            found = [r.value for r in state.roots]
+            new = [(complex(e), max(r, 1e-6 * self.scale)) for e, r in zip(lam, res)
+                   if e.imag >= -1e-9 * self.scale and e.real > alpha
+                   and all(abs(e - f) > max(r, 1e-6 * self.scale) for f in found)]
+            new = [(e, r) for e, r in new if all(abs(e - s) > 2 * r for s in shifts)]
+            if not new:
+                break
+            # right of the estimate by its residual (at least 1e-3 of the scale): in a cluster
+            # (a torus's modes: a simple root 1.1e-3 right of a fourfold one, and more such
+            # groups left of it) the disc's nearest eigenvalues are then its rightmost ones
+            e, r = new[0]
+            shifts.append(e + max(r, 1e-3 * self.scale))
+            _run.stage(f"searching: a root near {e:.4g} right of the roots found: one more disc")
+            state = self._explore(coll, k, state.nev, extra_shifts=before + shifts)
+            out = _take(state.roots, k)
+        return state, out
 
     def _uncovered(self, out, discs, max_extra):
         """Shifts for up to ``max_extra`` more Arnoldi discs over the root box right of the last
