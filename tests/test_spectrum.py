@@ -404,7 +404,8 @@ def test_eigendecomposition_cache_is_keyed_by_the_matrix():
 def test_uncertified_search_covers_the_root_box():
     # An unstable network whose dominant pair (Re ~ 1.0, Im ~ 1.7) lies outside the first
     # Arnoldi disc (radius ~1): the search alone reported a stable real root near -0.11.  Without
-    # the certificate the search now adds discs over the root box; the count is the reference.
+    # the certificate the search checks its roots against the rightmost collocation eigenvalues
+    # (it added discs over the root box before); the count is the reference.
     G = nx.gnp_random_graph(30, 0.06774641934529468, seed=469473)
     net = ps.PinnedNetwork.from_graph(G, pinned=[0, 8, 11, 12, 27], c=6.737333655551278,
                                       tau_r=0.11240574149257898, tau_p=1.2075580506337307)

@@ -231,8 +231,9 @@ class Collocation:
         region for every eigenvalue, so the spurious ones far left are damped and
         ``|R(h lam)| = e^{h Re lam} (1 + O((h |lam|)^5))`` keeps the order of the rightmost.  Each
         Ritz vector's Rayleigh quotient on ``A_N`` is the estimate.  If a Ritz value is not
-        the Runge--Kutta image of its estimate (an eigenvalue outside the stability region, where
-        the bound was too small), the step is halved and the run repeated.
+        the Runge--Kutta image of its estimate, or the image exceeds ``e^{h Re lam}`` by more
+        than 1 % (an eigenvalue outside the stability region, where the bound was too small,
+        grows fastest), the step is halved and the run repeated.
 
         Returns ``(values, vectors, residuals)``, rightmost first: the estimates, their vectors'
         first ``n`` components (the value at ``theta = 0``) as columns, and the residual norms
@@ -304,7 +305,12 @@ class Collocation:
                 res[j] = np.linalg.norm(w - lam[j] * v)
                 z = h * lam[j]
                 r = (1 + z + z * z / 2 + z ** 3 / 6 + z ** 4 / 24) ** steps
-                if not abs(abs(r) - abs(mu[j])) <= 1e-3 * max(abs(mu[j]), 1.0):
+                # the Ritz value is the image of the estimate, and the image is (to 1 %) the
+                # exponential's: otherwise the estimate lies where the step does not follow
+                # e^{h lam} (outside the stability region, |R| > 1 far left), and the largest
+                # images are not the rightmost eigenvalues
+                if not (abs(abs(r) - abs(mu[j])) <= 1e-3 * max(abs(mu[j]), 1.0)
+                        and abs(r) <= 1.01 * np.exp(min(z.real * steps, 700.0))):
                     ok = False
             if ok:
                 break

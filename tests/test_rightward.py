@@ -1,0 +1,127 @@
+"""The search's check against the rightmost collocation eigenvalues
+(:meth:`pinsym.spectrum.collocation.Collocation.rightward`, :meth:`_Search._rightward`).
+
+References are independent of the code under test: the dense eigenvalues of the collocation
+matrix (LAPACK), the Lambert W roots of a periodic grid's modes
+(:func:`tests.oracles.torus_all_pinned`), and the certified search (argument-principle count).
+"""
+
+import networkx as nx
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from threadpoolctl import threadpool_info
+
+import pinsym as ps
+import pinsym.spectrum.search as _search
+from pinsym._delta import CharacteristicMatrix
+from pinsym.spectrum import cache_clear
+from pinsym.spectrum.collocation import Collocation
+
+from .oracles import torus_all_pinned
+
+
+def _er_kit(n, degree, seed, directed, pins_every, c, tau_r, tau_p):
+    g = nx.gnp_random_graph(n, degree / n, seed=seed, directed=directed)
+    L = nx.laplacian_matrix(g.reverse(copy=True) if directed else g).astype(float)
+    k = L.diagonal()
+    d = np.zeros(n)
+    d[::pins_every] = 1.0
+    return CharacteristicMatrix.from_arrays(k, sp.diags(k) - L, d, c, tau_r, tau_p)
+
+
+def _dense_rightmost(coll, m):
+    ev = np.linalg.eigvals(coll.dense_matrix())
+    return ev[np.argsort(-ev.real, kind="stable")][:m]
+
+
+@pytest.mark.parametrize("directed", [False, True])
+def test_rightward_matches_the_dense_collocation_eigenvalues(directed):
+    # 60 nodes, N = 8: a matrix of order 540 whose eigenvalues LAPACK computes to ~1e-13 of
+    # its norm.  With ARPACK's tolerance 1e-10 the Rayleigh quotients agree to 1e-8 of the root
+    # scale (they are first-order accurate in a non-normal matrix: the residual 1e-10 times a
+    # condition number below 1e2); with the search's 1e-3, each estimate lies within its
+    # residual of an eigenvalue (observed: 10x inside).
+    kit = _er_kit(60, 4.0, seed=11, directed=directed, pins_every=3, c=3.0, tau_r=0.3, tau_p=1.5)
+    coll = Collocation(kit, 8)
+    ref = _dense_rightmost(coll, 12)
+    lam, V, res = coll.rightward(4, tol=1e-10)
+    assert lam.size == 4 and V.shape == (kit.n, 4)
+    assert np.all(np.diff(lam.real) <= 1e-12)
+    scale = kit.scale()
+    for e in lam:
+        assert np.min(np.abs(ref - e)) <= 1e-8 * scale
+    assert abs(lam[0].real - ref[0].real) <= 1e-8 * scale
+    lam, _V, res = coll.rightward(4, tol=_search.RIGHTWARD_TOL)
+    for e, r in zip(lam, res):
+        assert np.min(np.abs(ref - e)) <= r
+
+
+def test_rightward_halves_a_step_outside_the_stability_region(monkeypatch):
+    # a step bound 20 times too small puts the spurious eigenvalues outside the Runge-Kutta
+    # stability region, where they grow fastest: the Ritz values are then not the images of
+    # their estimates, and the step is halved until they are
+    kit = _er_kit(60, 4.0, seed=11, directed=False, pins_every=3, c=3.0, tau_r=0.3, tau_p=1.5)
+    coll = Collocation(kit, 8)
+    ref = _dense_rightmost(coll, 4)
+    true_bound = coll.step_bound()
+    monkeypatch.setattr(Collocation, "step_bound", lambda self: true_bound / 6.0)
+    lam, _V, _res = coll.rightward(4, tol=1e-10)
+    assert np.abs(lam - ref).max() <= 1e-8 * kit.scale()
+
+
+def test_rightward_restores_the_callers_blas_threads():
+    before = [(i["filepath"], i["num_threads"]) for i in threadpool_info()]
+    kit = _er_kit(40, 4.0, seed=2, directed=False, pins_every=2, c=1.0, tau_r=0.1, tau_p=0.5)
+    Collocation(kit, 8).rightward(3)
+    assert [(i["filepath"], i["num_threads"]) for i in threadpool_info()] == before
+
+
+def _torus(m, c, tau):
+    g = nx.convert_node_labels_to_integers(nx.grid_2d_graph(m, m, periodic=True), ordering="sorted")
+    return ps.PinnedNetwork(nx.laplacian_matrix(g).astype(float), pinned=list(range(m * m)), c=c,
+                            tau_r=tau, tau_p=tau)
+
+
+def test_uncertified_search_finds_a_torus_dominant_pair_far_up(monkeypatch):
+    # 24 x 24 periodic grid, every node pinned, c = 10, tau = 0.5: every mode is oscillatory and
+    # the dominant pair 1.33397 + 4.81465j (a simple root, 1.1e-3 right of a fourfold one and
+    # of more such groups) lies far from the shift at the origin, whose disc held a pair near
+    # Re = 0.015 that the search alone returned.  The Lambert W roots are the reference; the
+    # polish ends at rounding level on a well-conditioned root: 1e-10 of the scale (1 + 4 + c).
+    net = _torus(24, 10.0, 0.5)
+    oracle = torus_all_pinned(24, 10.0, 0.5)[0]
+    scale = 1.0 + 4.0 + 10.0
+    monkeypatch.setattr(_search, "RIGHTWARD_CHECK", False)
+    cache_clear()
+    missed = ps.dominant_root(net, verify=False)
+    assert abs(missed.value - oracle) > 1.0  # without the check: the wrong pair
+    monkeypatch.setattr(_search, "RIGHTWARD_CHECK", True)
+    cache_clear()
+    got = ps.dominant_root(net, verify=False)
+    cache_clear()
+    assert not got.certified
+    assert got.multiplicity == 1
+    assert abs(got.value - oracle) <= 1e-10 * scale
+
+
+def test_large_network_search_finds_the_oscillatory_dominant_root(monkeypatch):
+    # a 211-node E-R network, every 4th node pinned, tau_p = 2: the dominant root is the pair
+    # 0.15698 + 1.08888j (unstable) behind many real roots near -0.2.  The search as a large
+    # network runs it (RII polish from the shift, no extra discs) returned -0.2025 before the
+    # check; the certified search with the default settings is the reference (1e-12 of the
+    # scale: both polish the same root to rounding level).
+    g = nx.gnp_random_graph(220, 3.4 / 220, seed=5)
+    g = nx.convert_node_labels_to_integers(g.subgraph(max(nx.connected_components(g), key=len)).copy())
+    L = sp.csr_matrix(nx.laplacian_matrix(g).astype(float))
+    n = L.shape[0]
+    net = ps.PinnedNetwork(L, pinned=list(range(0, n, 4)), c=2.0, tau_r=0.1, tau_p=2.0)
+    cache_clear()
+    ref = ps.dominant_root(net, verify=True)
+    cache_clear()
+    assert ref.certified and ref.value.real > 0.1 and ref.value.imag > 1.0
+    monkeypatch.setattr(_search, "_RII_MIN_N", 100)
+    got = ps.dominant_root(net, verify=False)
+    cache_clear()
+    scale = 1.0 + L.diagonal().max() + 2.0
+    assert abs(got.value - ref.value) <= 1e-12 * scale
