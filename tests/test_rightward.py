@@ -125,3 +125,46 @@ def test_large_network_search_finds_the_oscillatory_dominant_root(monkeypatch):
     cache_clear()
     scale = 1.0 + L.diagonal().max() + 2.0
     assert abs(got.value - ref.value) <= 1e-12 * scale
+
+
+def test_ritz_fallback_is_exact_on_the_whole_space():
+    # m = size - 1 steps of Arnoldi on a 40 x 40 matrix span all but one direction; on a
+    # normal matrix with well separated extreme eigenvalues the largest Ritz values agree with
+    # LAPACK's eigenvalues to rounding (1e-10 of the norm is a wide margin)
+    from pinsym.spectrum.collocation import _ritz
+
+    rng = np.random.default_rng(4)
+    Q, _ = np.linalg.qr(rng.standard_normal((40, 40)))
+    d = np.concatenate([[5.0, -4.0, 3.5], rng.uniform(-1, 1, 37)])
+    M = Q @ np.diag(d) @ Q.T
+    theta, V = _ritz(lambda x: M @ x, rng.standard_normal(40), 39, 3)
+    assert np.allclose(np.sort(np.abs(theta))[::-1], [5.0, 4.0, 3.5], atol=1e-10 * 5.0)
+    for t, v in zip(theta, V.T):
+        assert np.linalg.norm(M @ v - t * v) <= 1e-8 * np.linalg.norm(v)
+
+
+def _directed_ring(n, c, tau, every):
+    from .oracles import regular_equal_delays
+
+    G = nx.cycle_graph(n, create_using=nx.DiGraph)
+    mask = np.zeros(n)
+    mask[::every] = 1.0
+    net = ps.PinnedNetwork.from_graph(G, pinned=list(np.flatnonzero(mask)), c=c, tau_r=tau, tau_p=tau)
+    A = np.roll(np.eye(n), -1, axis=1)  # A_ij = 1 for the link j -> i of the ring
+    L = np.asarray(net.L.toarray() if sp.issparse(net.L) else net.L)
+    assert np.allclose(np.diag(np.diag(L)) - L, A) or np.allclose(np.diag(np.diag(L)) - L, A.T)
+    A = np.diag(np.diag(L)) - L
+    return net, regular_equal_delays(A, 1.0, mask, c, tau, branches=range(-2, 3))
+
+
+def test_directed_ring_whose_roots_crowd_on_a_curve():
+    # every node of a directed 200-ring pinned, c = 10, tau = 0.5: the roots near the origin
+    # lie at distances equal to 1e-4 relative, so no Arnoldi run at the origin converged (a
+    # ConvergenceError after 3-5 s; after 317 s at 600 nodes).  The disc is placed at the
+    # rightmost collocation eigenvalues' estimate instead.  Reference: the Lambert W roots of
+    # the ring's modes (L_ii = 1, tau_r = tau_p); 1e-10 of the scale, as for the torus.
+    net, oracle = _directed_ring(200, 10.0, 0.5, 1)
+    cache_clear()
+    got = ps.dominant_root(net, verify=False)
+    cache_clear()
+    assert abs(got.value - oracle[0]) <= 1e-10 * (1.0 + 1.0 + 10.0)

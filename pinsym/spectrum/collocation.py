@@ -63,6 +63,40 @@ def cheb(N):
     return Dm, x
 
 
+#: most restarts of ARPACK in :meth:`Collocation.rightward`
+RIGHTWARD_MAXITER = 1000
+
+#: Arnoldi steps of the fallback of :meth:`Collocation.rightward` when ARPACK converges to nothing
+RITZ_STEPS = 60
+
+
+def _ritz(apply, v0, m, nev):
+    """The ``nev`` Ritz values of largest modulus, and their Ritz vectors, of ``m`` steps of
+    Arnoldi (modified Gram-Schmidt, reorthogonalised once) on ``apply`` from ``v0``: estimates
+    whether converged or not."""
+    size = v0.size
+    Q = np.zeros((m + 1, size))
+    H = np.zeros((m + 1, m))
+    Q[0] = v0 / np.linalg.norm(v0)
+    j = 0
+    for j in range(m):
+        w = np.asarray(apply(Q[j]), dtype=float).ravel()
+        for _ in range(2):
+            c = Q[: j + 1] @ w
+            w -= c @ Q[: j + 1]
+            H[: j + 1, j] += c
+        H[j + 1, j] = np.linalg.norm(w)
+        if H[j + 1, j] <= 1e-14 * np.abs(H[: j + 2, j]).max():
+            j += 1
+            break
+        Q[j + 1] = w / H[j + 1, j]
+    else:
+        j = m
+    theta, Y = np.linalg.eig(H[:j, :j])
+    order = np.argsort(-np.abs(theta), kind="stable")[:nev]
+    return theta[order], Q[:j].T @ Y[:, order]
+
+
 def lagrange_row(x, xstar):
     """Values at ``xstar`` of the Lagrange basis on Chebyshev points ``x`` (barycentric formula)."""
     N = x.size - 1
@@ -287,9 +321,15 @@ class Collocation:
             op = spla.LinearOperator((size, size), matvec=step, dtype=float)
             ncv = min(size, ncv or max(2 * nev + 1, 20))
             try:
-                mu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=tol, maxiter=4000)
+                mu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=tol, maxiter=RIGHTWARD_MAXITER)
             except spla.ArpackNoConvergence as exc:
                 mu, V = exc.eigenvalues, exc.eigenvectors
+                if mu.size == 0:
+                    # nothing converged: the rightmost eigenvalues crowd on a curve of nearly
+                    # equal real parts (a directed ring's modes, 2e-5 apart), which no restart
+                    # separates.  The Ritz values of one unrestarted Arnoldi run still show where
+                    # they are, which is all a shift needs
+                    mu, V = _ritz(step, v0, min(size - 1, RITZ_STEPS), nev)
             lam = np.empty(mu.size, dtype=complex)
             res = np.empty(mu.size)
             AV = np.empty((N + 1, n))

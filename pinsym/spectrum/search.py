@@ -52,6 +52,15 @@ EXTRA_DISCS_MAX_N = 3000
 #: fewest Arnoldi vectors kept between restarts
 ARNOLDI_NCV_MIN = 20
 
+#: most restarts of one shift-invert Arnoldi run (the tests' runs take at most 44, a 64 x 64
+#: torus; a run that converges to nothing in 2000 took 317 s on a directed ring of 600 nodes,
+#: whose roots near the shift lie at distances equal to 1e-4)
+ARNOLDI_MAXITER = 300
+
+#: eigenvalues asked of the disc placed where the rightmost collocation eigenvalues are, when
+#: no disc converged (:meth:`_Search._explore`)
+FALLBACK_NEV = 24
+
 #: ARPACK's relative tolerance for the rightmost eigenvalues (:meth:`Collocation.rightward`)
 #: that large networks' uncertified search checks its roots against: estimates, not roots
 #: (1e-3: the dominant root of the 1e5-node benchmark network to 4e-4, in 22 s; 1e-4: to
@@ -183,11 +192,11 @@ class _ArnoldiRuns:
         try:
             # tol bounds |d nu| / |nu|, i.e. |d lam| <= tol |lam - sigma|: far below what the
             # polish and the 1e-6 convergence test need
-            nu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=1e-10, maxiter=2000)
+            nu, V = spla.eigs(op, k=nev, which="LM", ncv=ncv, v0=v0, tol=1e-10, maxiter=ARNOLDI_MAXITER)
         except spla.ArpackNoConvergence as exc:
             nu, V = exc.eigenvalues, exc.eigenvectors
-            if nu.size == 0:
-                raise ConvergenceError("Arnoldi did not converge", {"sigma": sigma}) from None
+            if nu.size == 0:  # no disc: the caller looks elsewhere (or says so)
+                return ArnoldiRun(np.zeros(0, dtype=complex), np.zeros((self.prob.n, 0), dtype=complex), 0.0, S)
         lam = sigma + 1.0 / nu
         radius = float(np.max(np.abs(lam - sigma))) if nev < size - 2 else np.inf
         return ArnoldiRun(lam, V[: self.prob.n, :], radius, S)
@@ -329,6 +338,16 @@ class _Search:
             out = _take(state.roots, k)
         return state, out
 
+    def _rightward_shift(self, coll, k):
+        """A shift right of the rightmost collocation eigenvalue's estimate (by its residual,
+        at least ``1e-3`` of the scale), or None if there is none."""
+        check = coll if coll.N <= RIGHTWARD_N else Collocation(self.prob, RIGHTWARD_N)
+        _run.stage("searching: no disc converged; the rightmost eigenvalues (Arnoldi on a Runge-Kutta step)")
+        lam, _V, res = self.runs.rightward(check, min(k + 3, 12))
+        if not lam.size:
+            return None
+        return complex(lam[0]) + 1e-3 * self.scale
+
     def _uncovered(self, out, discs, max_extra):
         """Shifts for up to ``max_extra`` more Arnoldi discs over the root box right of the last
         root in ``out``, given the ``discs`` explored.  A disc of radius r around sigma holds every
@@ -364,6 +383,20 @@ class _Search:
         Returns an :class:`Exploration`."""
         shifts = [1e-3 * self.scale, *extra_shifts]
         runs = [self.runs.get(coll, s, nev) for s in shifts]
+        if not any(run.values.size for run in runs):
+            # no disc converged: the roots near the shifts lie at nearly equal distances (a
+            # directed ring's modes on a curve around the origin).  A shift right of the
+            # rightmost collocation eigenvalues' estimate has them at distances that differ
+            sh = self._rightward_shift(coll, k)
+            if sh is not None:
+                # (more eigenvalues: the estimate is coarse, and the roots there crowd)
+                shifts.append(sh)
+                runs.append(self.runs.get(coll, sh, max(nev, FALLBACK_NEV)))
+            if not runs[-1].values.size:
+                raise ConvergenceError(
+                    f"rightmost_roots: Arnoldi converged at none of the shifts {[complex(s) for s in shifts]} "
+                    f"(N = {coll.N} collocation intervals; {ARNOLDI_MAXITER} restarts each)",
+                    {"shifts": [complex(s) for s in shifts], "N": coll.N})
         groups = self._groups(runs)
         polished, estimates, below = self._polish_groups(groups, k, [run.factor for run in runs])
         roots = self._multiplicities(_cluster(polished, self.scale), k)
