@@ -180,10 +180,15 @@ class _ArnoldiRuns:
         apply, S = coll.shift_invert(sigma)
         size = coll.size
         if size <= max(3 * nev, 200) or (size <= 1500 and nev >= 30):
-            # small: dense eigen-decomposition of the collocation matrix
-            M = coll.dense_matrix()
-            ev, V = np.linalg.eig(M)
-            return ArnoldiRun(ev, V[: self.prob.n, :], np.inf, S)
+            # small: dense eigen-decomposition of the collocation matrix, which depends on N
+            # alone (the certificate's retries asked for it again at each shift: 52 times,
+            # 65 s, for a complete graph of 80 nodes)
+            key = (coll.N, "dense")
+            if key not in self._runs:
+                ev, V = np.linalg.eig(coll.dense_matrix())
+                self._runs[key] = (ev, V[: self.prob.n, :])
+            ev, V = self._runs[key]
+            return ArnoldiRun(ev, V, np.inf, S)
         nev = min(nev, size - 2)
         op = spla.LinearOperator((size, size), matvec=apply, dtype=complex)
         ncv = min(size, max(2 * nev + 1, ARNOLDI_NCV_MIN))
