@@ -435,12 +435,12 @@ class CharacteristicMatrix:
         diag = lam + self.k + self.c * self.d * ep
         if self.sparse:
             data = (-er) * self._Adata
-            data[self._diagpos] = diag[self._dpos_order]
+            data[self._diagpos] += diag[self._dpos_order]  # (a self-loop A_ii: -e_r A_ii there)
             M = self._template.copy()
             M.data = data
             return M
         M = self.A * complex(-er)  # one complex array in one pass
-        M[np.diag_indices(self.n)] = diag
+        M[np.diag_indices(self.n)] += diag
         return M
 
     def d_lam(self, lam, z, adjoint=False):

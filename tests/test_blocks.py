@@ -9,8 +9,10 @@ import mpmath as mp
 import networkx as nx
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import pinsym as ps
+from pinsym._delta import CharacteristicMatrix
 from pinsym.spectrum import blocks
 from pinsym.spectrum.certificate import Certificate
 from pinsym.spectrum.search import _Search
@@ -140,6 +142,11 @@ def _det_ratio_check(kit, lams):
                 v = lam + f.kk + f.cd * np.exp(-lam * f.tp)
                 s1 *= (v / abs(v)) ** f.mult
                 l1 += f.mult * np.log(abs(v))
+            elif isinstance(f, blocks._Repeated):  # a one-node kit: its factor written out
+                i = f.node
+                v = lam + kit.k[i] + kit.c * kit.d[i] * np.exp(-lam * kit.tau_p) - f.kit.A[0, 0] * np.exp(-lam * kit.tau_r)
+                s1 *= (v / abs(v)) ** f.mult
+                l1 += f.mult * np.log(abs(v))
             else:
                 M = f.matrix(lam)
                 s, l = np.linalg.slogdet(np.asarray(M.todense() if f.sparse else M))
@@ -209,3 +216,51 @@ def test_complete_bipartite_twins_and_the_verdict():
         assert ps.count_roots_right_of(net, alpha) == Certificate(kit).count(alpha).count, alpha
     ps.spectrum.cache_clear()
     assert ps.is_stable(net) == (Certificate(kit).count(0.0).count == 0)
+
+
+# ------------------------------------------------------------------------------ true twins
+def test_kit_with_a_self_loop():
+    # Delta(lam) = lam I + K - e^{-lam tau_r} A + c e^{-lam tau_p} D with A's diagonal kept
+    # (the quotient by true twins has one), dense and sparse, against the formula written out
+    A = np.array([[2.0, 1.0, 0.0], [1.0, 0.0, 3.0], [0.0, 3.0, -0.5]])
+    k, d = np.array([3.0, 4.0, 2.5]), np.array([1.0, 0.0, 1.0])
+    lam = 0.3 - 0.8j
+    ref = lam * np.eye(3) + np.diag(k) - np.exp(-lam * 0.4) * A + 1.5 * np.exp(-lam * 1.1) * np.diag(d)
+    for sparse in (False, True):
+        kit = CharacteristicMatrix(k, sp.csr_matrix(A) if sparse else A, d, 1.5, 0.4, 1.1, sparse=sparse)
+        assert kit.sparse == sparse
+        M = kit.matrix(lam)
+        assert np.abs((M.toarray() if sparse else M) - ref).max() <= 1e-15 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("tau_r, tau_p", [(0.5, 3.0), (0.0, 1.0), (0.7, 0.7), (0.4, 0.0)])
+def test_clique_members_are_true_twins(tau_r, tau_p):
+    # K_12 with nodes 0 and 1 pinned, and a path 11 - 12 - 13 hanging off node 11: the pinned
+    # pair {0, 1} and the unpinned {2, ..., 10} are true twins (linked, equal links outside);
+    # 11 has the path.  det Delta factors into a 5-node quotient (with the classes' internal
+    # links as self-loops) and one factor per class, each |C| - 1 times: checked on the whole
+    # 14 x 14 determinant, and the roots against the search of the whole matrix (no factors)
+    G = nx.complete_graph(12)
+    G.add_edges_from([(11, 12), (12, 13)])
+    net = ps.PinnedNetwork.from_graph(G, pinned=[0, 1], c=5.0, tau_r=tau_r, tau_p=tau_p)
+    kit = ps.spectrum._kit(net)
+    assert blocks._twins(kit) == []
+    true = blocks._true_twins(kit, np.zeros(kit.n, dtype=bool))
+    assert [(t.tolist(), a) for t, a in true] == [([0, 1], 1.0), (list(range(2, 11)), 1.0)]
+    factors = blocks._factors(kit)
+    assert factors[0].n == 5
+    two_exponentials = tau_r > 0 and tau_p > 0 and tau_r != tau_p
+    assert isinstance(factors[1], blocks._Repeated if two_exponentials else blocks._Scalar)
+    _det_ratio_check(kit, [0.1 + 0.4j, -0.8 + 3.0j, 1.5 - 2.0j])
+    ps.spectrum.cache_clear()
+    roots = ps.rightmost_roots(net, 6, verify=True)
+    whole = _Search(kit).rightmost(6, verify="strict")
+    a = sorted(((r.value, r.multiplicity) for r in roots), key=lambda t: (-round(t[0].real, 9), -t[0].imag))
+    b = sorted(((r.value, r.multiplicity) for r in whole), key=lambda t: (-round(t[0].real, 9), -t[0].imag))
+    assert [m for _, m in a] == [m for _, m in b]
+    for (x, _), (y, _) in zip(a, b):
+        # the whole-matrix search polishes multiple roots (eight-fold) to ~1e-9 relative
+        assert abs(x - y) <= 1e-9 * max(1.0, abs(y))
+    for alpha in (0.0, -0.5, a[-1][0].real - 0.01):
+        ps.spectrum.cache_clear()
+        assert ps.count_roots_right_of(net, alpha) == Certificate(kit).count(alpha).count, alpha

@@ -376,6 +376,7 @@ def _count(kit, alpha, certify_seconds=None):
         count = _count_axis(Certificate(kit), alpha, max_seconds=certify_seconds).count
     else:
         count = sum(_blocks._scalar_count(f, alpha) if isinstance(f, _blocks._Scalar)
+                    else f.mult * _count(f.kit, alpha, certify_seconds) if isinstance(f, _blocks._Repeated)
                     else _count(f, alpha, certify_seconds) for f in factors)
     memo.counts[alpha] = count
     return count
@@ -441,7 +442,7 @@ def _is_stable(kit, verify):
                 r = _blocks._scalar_roots(f, 1)[0]
                 if r.value.real >= -1e-12 * max(1.0, abs(r.value)):
                     return False
-            elif not _is_stable(f, verify):
+            elif not _is_stable(f.kit if isinstance(f, _blocks._Repeated) else f, verify):
                 return False
         return True
     kept = [v for v in memo.results.values() if v] if verify is not False else []
@@ -568,7 +569,7 @@ def _rightmost_blocks(kit, k, mode, scope, what, memo):
             lists.append(_blocks._scalar_roots(f, k))
             asked.append(None)
         else:
-            lists.append(_rightmost(f, 1, mode, scope, what, {}))
+            lists.append(_factor_roots(f, 1, mode, scope, what))
             asked.append(1)
 
     def reach(rs, kb):
@@ -584,7 +585,7 @@ def _rightmost_blocks(kit, k, mode, scope, what, memo):
             break
         for i in more:
             asked[i] = min(2 * asked[i], k)
-            lists[i] = _rightmost(factors[i], asked[i], mode, scope, what, {})
+            lists[i] = _factor_roots(factors[i], asked[i], mode, scope, what)
     lines = []
     for f, rs, kb in zip(factors, lists, asked):
         cert = [r for r in rs if r.certified]
@@ -598,6 +599,15 @@ def _rightmost_blocks(kit, k, mode, scope, what, memo):
     if line < np.inf:
         memo.add_region(line, [r for r in merged if r.value.real > line or line == -np.inf])
     return [r if r.value.real >= line or not r.certified else replace(r, certified=False) for r in top]
+
+
+def _factor_roots(f, kb, mode, scope, what):
+    """The ``kb`` rightmost roots of a factor that is searched: a kit, or a
+    :class:`~pinsym.spectrum.blocks._Repeated` one (its kit's roots, each ``mult`` times)."""
+    if isinstance(f, _blocks._Repeated):
+        return [replace(r, multiplicity=r.multiplicity * f.mult)
+                for r in _rightmost(f.kit, max(1, -(-kb // f.mult)), mode, scope, what, {})]
+    return _rightmost(f, kb, mode, scope, what, {})
 
 
 def _kit(net):

@@ -37,13 +37,26 @@ differences ``Delta`` is block diagonal, so
 a class of ``m`` twins gives the closed-form roots of one node, each ``m - 1`` times, and one
 node of the quotient.  A star of 200 pinned leaves is a 2-node quotient and the Lambert W
 roots of a leaf with multiplicity 199 (the generic engine resolves that cluster by a contour
-that winds 199 times around each root).  Undirected connected networks without twins are one
-block and take the generic path unchanged.
+that winds 199 times around each root).
+
+**True twins** are linked to each other, with one weight ``a`` both ways, and have equal links
+otherwise (the members of a clique with the same links outside it, :func:`_true_twins`); then
+``A (e_i - e_j) = -a (e_i - e_j)`` and each class contributes
+``(lam + k_C + c d_C e^{-lam tau_p} + a e^{-lam tau_r})^{|C| - 1}``, and a self-loop
+``B_CC = (|C| - 1) a`` to the quotient (its links inside the class).  With one exponential left
+(``tau_r = 0``, ``tau_r = tau_p``, an unpinned class, or ``tau_p = 0``) that is a Lambert W
+factor; otherwise a one-node kit with the self-loop ``-a``, searched (:class:`_Repeated`).  A
+complete graph of 80 nodes with two pinned: a 2-node quotient, the 78 unpinned in closed form
+(77 times), the pinned pair's factor searched: 0.3 s for the certified dominant root, against
+143 s on the whole matrix.  Undirected connected networks without twins are one block and take
+the generic path unchanged.
 
 ===============================  ==================================================================
 :func:`_factors`                 the factors of ``det Delta`` (kits and :class:`_Scalar`), or ``None``
 :func:`_components`              the blocks of a kit (index arrays), or ``None`` if it is one block
 :func:`_twins`                   the classes of twins of a kit (index arrays of two nodes or more)
+:func:`_true_twins`              the classes of true twins (linked to each other) and their link weights
+:class:`_Repeated`               a factor searched as a one-node kit, ``mult`` times
 :func:`_quotient`                the kit of the quotient by the classes of twins
 :func:`_sub`                     the kit of one block
 :func:`_node_factor`             one node's factor ``lam + k_i + c d_i e^{-lam tau_p}``
@@ -92,7 +105,7 @@ from ..errors import ConvergenceError
 from .lambert import _lambertw_log, _scalar_zeros
 from .results import Root
 
-__all__ = ["_factors", "_Scalar", "_components", "_twins", "_quotient", "_sub", "_scalar_roots",
+__all__ = ["_factors", "_Scalar", "_Repeated", "_components", "_twins", "_true_twins", "_quotient", "_sub", "_scalar_roots",
            "_scalar_count", "_node_factor", "_merge"]
 
 
@@ -103,6 +116,17 @@ class _Scalar(NamedTuple):
     kk: float
     cd: float
     tp: float
+    mult: int
+    node: int
+
+
+class _Repeated(NamedTuple):
+    """A factor ``det(Delta_kit)^mult`` whose roots the engine searches: a class of ``mult + 1``
+    true twins (adjacent, link weight ``a``) gives ``(lam + k + c d e^{-lam tau_p}
+    + a e^{-lam tau_r})^mult``, the one-node kit ``kit`` with the self-loop ``-a`` when both
+    delays are positive and differ (no Lambert W form then)."""
+
+    kit: object
     mult: int
     node: int
 
@@ -119,11 +143,92 @@ def _factors(kit):
         out = [_node_factor(kit, b[0]) if _is_singleton(kit, b) else _sub(kit, b) for b in blocks]
     else:
         classes = _twins(kit)
+        taken = np.zeros(kit.n, dtype=bool)
+        for t in classes:
+            taken[t] = True
+        true = _true_twins(kit, taken)
         out = None
-        if classes:
-            out = [_quotient(kit, classes)] + [_node_factor(kit, t[0], t.size - 1) for t in classes]
+        if classes or true:
+            out = ([_quotient(kit, classes + [t for t, _a in true], [0.0] * len(classes) + [a for _t, a in true])]
+                   + [_node_factor(kit, t[0], t.size - 1) for t in classes]
+                   + [_true_twin_factor(kit, t, a) for t, a in true])
     kit._factors = out
     return out
+
+
+#: a row with more distinct link weights than this is not searched for true twins (each weight
+#: is a candidate for the link to a twin, and costs one key per row)
+TRUE_TWIN_WEIGHTS = 4
+
+
+def _true_twins(kit, taken):
+    """The classes of true twins among the nodes not ``taken``: nodes ``i``, ``j`` with equal ``k``
+    and ``d``, linked both ways with one weight ``a``, and equal rows (and columns) of ``A``
+    elsewhere, i.e. ``A_i + a e_i = A_j + a e_j``: the members of a clique with the same links
+    outside it.  For such a class ``A (e_i - e_j) = -a (e_i - e_j)``, so each of its ``m - 1``
+    difference vectors gives the factor ``lam + k + c d e^{-lam tau_p} + a e^{-lam tau_r}``.
+    Returns ``[(indices, a), ...]`` in order of the first node."""
+    n = kit.n
+    if n < 3:
+        return []
+    A = sp.csr_matrix(kit.A)
+    A.sum_duplicates()
+    A.eliminate_zeros()
+    if np.any(A.diagonal() != 0):
+        return []
+    A.sort_indices()
+    C = A if kit.hermitian else sp.csr_matrix(A.T)
+    C.sort_indices()
+
+    def closed(M, i, a):
+        # the row with a at the diagonal, as bytes (sorted indices)
+        lo, hi = M.indptr[i], M.indptr[i + 1]
+        idx, val = M.indices[lo:hi], M.data[lo:hi]
+        p = int(np.searchsorted(idx, i))
+        idx = np.insert(idx, p, i)
+        val = np.insert(val, p, a)
+        return idx.tobytes() + b"|" + val.tobytes()
+
+    groups = {}
+    for i in range(n):
+        if taken[i]:
+            continue
+        lo, hi = A.indptr[i], A.indptr[i + 1]
+        weights = np.unique(A.data[lo:hi])
+        if weights.size == 0 or weights.size > TRUE_TWIN_WEIGHTS:
+            continue
+        for a in weights:
+            key = (float(kit.k[i]), float(kit.d[i]), float(a), closed(A, i, a),
+                   b"" if C is A else closed(C, i, a))
+            groups.setdefault(key, []).append(i)
+    out, used = [], np.zeros(n, dtype=bool)
+    for key, g in sorted(groups.items(), key=lambda kv: kv[1][0]):
+        g = [i for i in g if not used[i]]
+        if len(g) > 1:
+            used[g] = True
+            out.append((np.array(g), key[2]))
+    return out
+
+
+def _true_twin_factor(kit, t, a):
+    """The factor of a class ``t`` of true twins with link weight ``a`` (:func:`_true_twins`),
+    ``(lam + k + c d e^{-lam tau_p} + a e^{-lam tau_r})^{|t| - 1}``: a :class:`_Scalar` when at
+    most one exponential remains (``tau_r = 0``, ``tau_r = tau_p``, an unpinned class or
+    ``tau_p = 0``), else a :class:`_Repeated` one-node kit."""
+    from .._delta import CharacteristicMatrix
+
+    i, m = int(t[0]), int(t.size - 1)
+    kk, cd, tr, tp = float(kit.k[i]), float(kit.c * kit.d[i]), float(kit.tau_r), float(kit.tau_p)
+    if tr == 0.0:
+        return _Scalar(kk + a, cd, tp, m, i)
+    if cd == 0.0:
+        return _Scalar(kk, a, tr, m, i)
+    if tp == 0.0:
+        return _Scalar(kk + cd, a, tr, m, i)
+    if tr == tp:
+        return _Scalar(kk, cd + a, tp, m, i)
+    one = CharacteristicMatrix.from_arrays([kk], np.array([[-a]]), [float(kit.d[i])], kit.c, tr, tp)
+    return _Repeated(one, m, i)
 
 
 def _twins(kit):
@@ -157,7 +262,7 @@ def _twins(kit):
     return [np.array(g) for g in sorted((g for g in groups.values() if len(g) > 1), key=lambda g: g[0])]
 
 
-def _quotient(kit, classes):
+def _quotient(kit, classes, weights=None):
     """The kit of the quotient of ``kit`` by the classes of twins ``classes``: one node per class
     (its first node's ``k`` and ``d``) and per other node, ``B_CD = sum_{j in D} A_ij``.
 
@@ -165,7 +270,9 @@ def _quotient(kit, classes):
     ``a_CD``, so ``B_CD = |D| a_CD``, and ``S B S^{-1}`` with ``S = diag(sqrt|C|)`` is the
     symmetric ``sqrt(|C| |D|) a_CD``: the quotient is built in that form (the same
     determinant, ``S`` commutes with the diagonal terms), so it keeps the symmetric network's
-    normalisers and certificates."""
+    normalisers and certificates.  A class of true twins (``weights[q] = a > 0``, the weight of
+    the links inside it, :func:`_true_twins`) keeps them as the self-loop
+    ``B_CC = (|C| - 1) a`` (the directed form has it already: the sum over ``C`` of row ``C``)."""
     from .._delta import CharacteristicMatrix
 
     n = kit.n
@@ -184,6 +291,10 @@ def _quotient(kit, classes):
             B = sp.csr_matrix((R.data * w, (R.row, R.col)), shape=(reps.size, reps.size))
         else:
             B = np.asarray(A)[np.ix_(reps, reps)] * np.sqrt(size[:, None] * size[None, :])
+        loops = np.array([(t.size - 1) * (weights[q] if weights else 0.0) for q, t in enumerate(classes)]
+                         + [0.0] * rest.size)
+        if np.any(loops):  # a class of true twins: each member's links inside it, B_CC = (|C| - 1) a
+            B = (sp.csr_matrix(B) + sp.diags(loops)).tocsr() if sp.issparse(B) else B + np.diag(loops)
     else:
         P = sp.csr_matrix((np.ones(n), (np.arange(n), label)), shape=(n, reps.size))
         B = (sp.csr_matrix(A)[reps] @ P) if sp.issparse(A) else np.asarray(np.asarray(A)[reps] @ P.toarray())
