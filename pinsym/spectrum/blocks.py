@@ -189,10 +189,20 @@ def _true_twins(kit, taken):
         val = np.insert(val, p, a)
         return idx.tobytes() + b"|" + val.tobytes()
 
+    # candidates first, vectorised: equal k, d, degree and a hash of the closed neighbourhood
+    # (a sum of random numbers over it, both directions); the exact keys below only for them
+    # (1e5 nodes: 0.1 s instead of 4.8 s for the loop over every node)
+    P = A.copy()
+    P.data[:] = 1.0
+    r = np.random.default_rng(12345).random(n)
+    h = np.round((P @ r + r) * 1e9)
+    hc = h if C is A else np.round((sp.csr_matrix(P.T) @ r + r) * 1e9)
+    deg = np.diff(A.indptr)
+    _, inv, cnt = np.unique(np.column_stack([kit.k, kit.d, deg, h, hc]), axis=0,
+                            return_inverse=True, return_counts=True)
+    cand = np.flatnonzero((cnt[inv.ravel()] > 1) & ~taken & (deg > 0))
     groups = {}
-    for i in range(n):
-        if taken[i]:
-            continue
+    for i in cand:
         lo, hi = A.indptr[i], A.indptr[i + 1]
         weights = np.unique(A.data[lo:hi])
         if weights.size == 0 or weights.size > TRUE_TWIN_WEIGHTS:
