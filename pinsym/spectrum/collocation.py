@@ -267,7 +267,24 @@ class Collocation:
         Ritz vector's Rayleigh quotient on ``A_N`` is the estimate.  If a Ritz value is not
         the Runge--Kutta image of its estimate, or the image exceeds ``e^{h Re lam}`` by more
         than 1 % (an eigenvalue outside the stability region, where the bound was too small,
-        grows fastest), the step is halved and the run repeated.
+        grows fastest), the step is halved and the run repeated.  When ARPACK converges to
+        nothing (the rightmost eigenvalues crowd at nearly equal real parts), the Ritz values of
+        :data:`RITZ_STEPS` unrestarted Arnoldi steps are the estimates.
+
+        Parameters
+        ----------
+        nev : int
+            Eigenvalues asked for.
+        tol : float
+            ARPACK's relative tolerance on the Ritz values of the step (the search uses
+            ``pinsym.spectrum.search.RIGHTWARD_TOL = 1e-3``).
+        seed : int
+            Of the random start vector (the run is deterministic).
+        ncv : int or None
+            Arnoldi vectors kept between restarts (default ``max(2 nev + 1, 20)``).
+        steps : int
+            Runge--Kutta steps per application (1: the fewest products per Krylov dimension;
+            2 and 4 measured no faster at 1e4 and 1e5 nodes).
 
         Returns ``(values, vectors, residuals)``, rightmost first: the estimates, their vectors'
         first ``n`` components (the value at ``theta = 0``) as columns, and the residual norms
