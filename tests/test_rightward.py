@@ -157,13 +157,16 @@ def _directed_ring(n, c, tau, every):
     return net, regular_equal_delays(A, 1.0, mask, c, tau, branches=range(-2, 3))
 
 
-def test_directed_ring_whose_roots_crowd_on_a_curve():
-    # every node of a directed 200-ring pinned, c = 10, tau = 0.5: the roots near the origin
-    # lie at distances equal to 1e-4 relative, so no Arnoldi run at the origin converged (a
-    # ConvergenceError after 3-5 s; after 317 s at 600 nodes).  The disc is placed at the
-    # rightmost collocation eigenvalues' estimate instead.  Reference: the Lambert W roots of
-    # the ring's modes (L_ii = 1, tau_r = tau_p); 1e-10 of the scale, as for the torus.
-    net, oracle = _directed_ring(200, 10.0, 0.5, 1)
+@pytest.mark.parametrize("n", [200, 600])
+def test_directed_ring_whose_roots_crowd_on_a_curve(n):
+    # every node of a directed ring pinned, c = 10, tau = 0.5: the roots near the origin lie at
+    # distances equal to 1e-4 relative, so no Arnoldi run at the origin converged (a
+    # ConvergenceError after 3-5 s at 200 nodes, after 317 s at 600).  The disc is placed at
+    # the rightmost collocation eigenvalues' estimate instead, and more discs right of the
+    # rightmost root found while it moves right (at 600 nodes the first disc held a root 0.0103
+    # left of the dominant one).  Reference: the Lambert W roots of the ring's modes (L_ii = 1,
+    # tau_r = tau_p); 1e-10 of the scale, as for the torus.
+    net, oracle = _directed_ring(n, 10.0, 0.5, 1)
     cache_clear()
     got = ps.dominant_root(net, verify=False)
     cache_clear()

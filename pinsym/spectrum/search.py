@@ -251,6 +251,8 @@ class _Search:
                 return _take(roots, k)
         _run.stage("searching (collocation + Arnoldi)")
         state = self._converge(k)
+        if state.discs and state.discs[0][1] == 0.0 and state.roots:
+            state = self._climb(state, k)
         out = _take(state.roots, k)
         _run.note(roots_found=len(out))
         if not verify and RIGHTWARD_CHECK and state.coll.N and all(np.isfinite(r) for _s, r in state.discs):
@@ -342,6 +344,24 @@ class _Search:
             state = self._explore(coll, k, state.nev, extra_shifts=before + shifts)
             out = _take(state.roots, k)
         return state, out
+
+    def _climb(self, state, k, steps=6):
+        """After a disc placed by :meth:`_rightward_shift` (no disc at the origin converged): the
+        roots crowd on a curve, and the disc at the coarse estimate may hold its side rather than
+        its rightmost point (a directed 600-ring: 0.0103 left of it).  Another disc just right of
+        the rightmost root found, while that moves right, at most ``steps`` times."""
+        for _ in range(steps):
+            top = state.roots[0].value
+            shift = complex(top.real, abs(top.imag)) + 1e-3 * self.scale
+            before = [sh for sh, _r in state.discs[1:]]
+            if any(abs(shift - sh) <= 1e-6 * self.scale for sh in before):
+                break
+            _run.stage(f"searching: one more disc right of {top:.4g} (the roots crowd there)")
+            new = self._explore(state.coll, k, max(state.nev, FALLBACK_NEV), extra_shifts=before + [shift])
+            if not new.roots or new.roots[0].value.real <= top.real + 1e-12 * self.scale:
+                return new if new.roots else state
+            state = new
+        return state
 
     def _rightward_shift(self, coll, k):
         """A shift right of the rightmost collocation eigenvalue's estimate (by its residual,
