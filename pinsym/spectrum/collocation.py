@@ -300,7 +300,7 @@ class Collocation:
             return self._rightward(nev, tol, seed, ncv, steps, spla)
 
     def _rightward(self, nev, tol, seed, ncv, steps, spla):
-        p, n, N = self.prob, self.prob.n, self.N
+        n, N = self.prob.n, self.N
         size = self.size
         nev = min(nev, size - 2)
         f = self._generator()

@@ -62,7 +62,7 @@ ARNOLDI_MAXITER = 300
 FALLBACK_NEV = 24
 
 #: ARPACK's relative tolerance for the rightmost eigenvalues (:meth:`Collocation.rightward`)
-#: that large networks' uncertified search checks its roots against: estimates, not roots
+#: that the uncertified search checks its roots against: estimates, not roots
 #: (1e-3: the dominant root of the 1e5-node benchmark network to 4e-4, in 22 s; 1e-4: to
 #: 1e-5, in 82 s)
 RIGHTWARD_TOL = 1e-3
@@ -234,7 +234,8 @@ class _Search:
         """The ``k`` rightmost roots (see :func:`pinsym.spectrum.rightmost_roots`).
 
         ``verify`` is ``"strict"`` (certify or raise), ``"auto"`` (certify, or warn with
-        :class:`CertificateWarning` if that is too costly) or false; without it, up to
+        :class:`CertificateWarning` if that is too costly) or false; without it the roots are
+        checked against the rightmost collocation eigenvalues (:meth:`_rightward`) and up to
         ``extra_discs`` more Arnoldi discs are placed over the root box.  ``scope`` is ``"all"``
         (certify the ``k`` roots: the count right of a line in the gap below the ``k``-th) or
         ``"dominant"`` (the count right of a line just left of the first root and its
@@ -252,6 +253,7 @@ class _Search:
         _run.stage("searching (collocation + Arnoldi)")
         state = self._converge(k)
         if state.discs and state.discs[0][1] == 0.0 and state.roots:
+            # (radius 0: the run at the origin converged to nothing, a fallback disc was placed)
             state = self._climb(state, k)
         out = _take(state.roots, k)
         _run.note(roots_found=len(out))
@@ -311,9 +313,9 @@ class _Search:
             N *= 2
 
     def _rightward(self, state, k, out):
-        """Large networks without the certificate: the rightmost collocation eigenvalues whatever
-        their imaginary parts (:meth:`Collocation.rightward`), against the roots found near the
-        shift.  Such a network has so many roots near the origin that the shift's disc is small,
+        """Without the certificate: the rightmost collocation eigenvalues whatever their
+        imaginary parts (:meth:`_estimates`), against the roots found near the shift.  A large
+        network has so many roots near the origin that the shift's disc is small,
         and a complex pair farther up but farther right is not in it (an E-R network of 4981
         nodes, ``tau_p = 2``: -0.0981 found, 0.2354 + 0.9940j the dominant root).  An estimate
         right of the ``k``-th root that is none of the roots found (farther from each than its
@@ -322,8 +324,7 @@ class _Search:
         ``k`` roots."""
         coll = state.coll
         _run.stage("searching: the rightmost eigenvalues (Arnoldi on a Runge-Kutta step)")
-        check = coll if coll.N <= RIGHTWARD_N else Collocation(self.prob, RIGHTWARD_N)
-        lam, _V, res = self.runs.rightward(check, min(k + 3, 12))
+        lam, res = self._estimates(coll, k)
         before = [sh for sh, _r in state.discs[1:]]
         shifts = []
         for _ in range(3):
@@ -363,12 +364,20 @@ class _Search:
             state = new
         return state
 
-    def _rightward_shift(self, coll, k):
-        """A shift right of the rightmost collocation eigenvalue's estimate (by its residual,
-        at least ``1e-3`` of the scale), or None if there is none."""
+    def _estimates(self, coll, k):
+        """``(values, residuals)``: estimates of the ``k + 3`` rightmost collocation eigenvalues
+        (at most 12), rightmost first, on at most :data:`RIGHTWARD_N` intervals
+        (:meth:`Collocation.rightward`, computed once per search)."""
         check = coll if coll.N <= RIGHTWARD_N else Collocation(self.prob, RIGHTWARD_N)
-        _run.stage("searching: no disc converged; the rightmost eigenvalues (Arnoldi on a Runge-Kutta step)")
         lam, _V, res = self.runs.rightward(check, min(k + 3, 12))
+        return lam, res
+
+    def _rightward_shift(self, coll, k):
+        """A shift ``1e-3`` of the scale right of the rightmost collocation eigenvalue's estimate
+        (:meth:`_estimates`; not by its residual, which is coarse when ARPACK converged to
+        nothing), or None if there is none."""
+        _run.stage("searching: no disc converged; the rightmost eigenvalues (Arnoldi on a Runge-Kutta step)")
+        lam, _res = self._estimates(coll, k)
         if not lam.size:
             return None
         return complex(lam[0]) + 1e-3 * self.scale
