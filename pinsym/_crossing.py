@@ -21,7 +21,7 @@ from .model import PinnedNetwork
 from .spectrum import CertificateTooCostly, count_roots_right_of
 
 __all__ = ["PARAMETERS", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT", "Crossing",
-           "DelayMargin", "newton", "root_speed", "verify_counts",
+           "DelayMargin", "newton", "track", "TRACK_SHIFT", "root_speed", "verify_counts",
            "zero_delay_bound", "check_net", "check_parameter", "kit_of"]
 
 #: The delays a margin can be taken in.
@@ -35,6 +35,10 @@ MAX_VERIFY_DELTA = 1e-3
 NEWTON_MAXIT = 60
 #: The root count needs the crossing root this far from the axis (relative to ``R``).
 _AXIS_SEPARATION = 1e-8
+#: The polish of :func:`track` solves with ``Delta`` this far (relative to the scale) right of
+#: the predicted root: nearer, the Krylov solves of a large network slow down (``Delta`` is
+#: nearly singular there); farther, the residual inverse iteration converges more slowly
+TRACK_SHIFT = 1e-3
 #: Seed of the default starting vectors of :func:`newton`.
 _START_SEED = 20240607
 _EPS = np.finfo(float).eps
@@ -108,14 +112,17 @@ class DelayMargin:
         ``(lo, hi)`` at which the engine's certified root count found no root with
         ``Re > 0`` (``lo``) and at least one (``hi``); ``(value (1 - d), value (1 + d))``
         for a crossing, ``(upper, inf)`` when stable up to ``upper``, ``(0, 0)`` when
-        unstable at zero.
+        unstable at zero.  Without certificate (``certified`` False): the search found no
+        root right of the axis at ``lo``, and the crossing root is right of it at ``hi`` by
+        its speed.
     evaluations : int
         Engine calls (root counts and dominant roots).
     method : str
         ``"march+newton"`` (marching from 0), ``"continuation+newton"`` (seeded from a
         neighbouring point of :func:`~pinsym.boundaries.stability_boundary`), ``"engine"``
         (decided by the engine alone: unstable at zero or stable up to ``upper``),
-        ``"sweep+count"`` (frequency sweep, ``method="sweep"``).
+        ``"sweep+count"`` (frequency sweep, ``method="sweep"``), ``"march+track"`` (the
+        march without certificate, ``verify=False``).
     status : str
         ``"crossing"``, ``"unstable_at_zero"`` or ``"stable_up_to_upper"``.
     parameter : str
@@ -131,6 +138,10 @@ class DelayMargin:
         which examines every delay).
     crossing : Crossing or None
         The crossing itself, with its null vectors (``None`` without a crossing).
+    certified : bool
+        Whether ``bracket`` rests on certified root counts (``True``), or on the search's
+        dominant root (``False``: ``delay_margin(..., verify=False)``, the default above
+        :data:`~pinsym.spectrum.VERIFY_MAX_N` nodes; see ``method="march"`` there).
     """
 
     value: float
@@ -145,6 +156,7 @@ class DelayMargin:
     iterations: int = 0
     upper: float = math.inf
     crossing: Crossing | None = field(default=None, repr=False, compare=False)
+    certified: bool = True
 
     @property
     def is_crossing(self):
@@ -162,13 +174,14 @@ class DelayMargin:
         return (hi - lo) / (2 * self.value)
 
     @classmethod
-    def from_crossing(cls, x, d, evaluations, method, upper=math.inf):
-        """The margin of a checked crossing ``x``, certified at ``x.tau (1 -+ d)``."""
+    def from_crossing(cls, x, d, evaluations, method, upper=math.inf, certified=True):
+        """The margin of a checked crossing ``x``, checked at ``x.tau (1 -+ d)``."""
         return cls(value=float(x.tau), omega=float(x.omega),
                    bracket=(float(x.tau * (1 - d)), float(x.tau * (1 + d))),
                    evaluations=int(evaluations), method=method, status="crossing",
                    parameter=x.parameter, speed=x.speed, residual=x.residual,
-                   iterations=x.iterations, upper=float(upper), crossing=x)
+                   iterations=x.iterations, upper=float(upper), crossing=x,
+                   certified=bool(certified))
 
 
 # =============================================================================== Newton
@@ -204,6 +217,83 @@ def newton(kit, parameter, omega, tau, v=None, w=None, maxit=NEWTON_MAXIT):
         raise ConvergenceError(f"solve_crossing: Newton did not converge in {maxit} iterations",
                                {"omega": omega, "tau": tau, "last_step": prev})
     return _converged(kit.with_delay(parameter, float(tau)), parameter, omega, v, w, it)
+
+
+def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TRACK_SHIFT):
+    """The crossing of the root branch through the root ``lam`` (with right null vector ``v``,
+    or ``None``: three steps of inverse iteration from a seeded random vector) at delay
+    ``tau``: Newton's method on ``Re lam(tau) = 0``.
+
+    At each delay the root is polished (:func:`_track_polish`): by two-sided Newton with
+    factorisations when the kit factorises, on a large sparse network (where factorisations are
+    out of reach) by residual inverse iteration (:func:`pinsym.spectrum.polish._polish_rii`)
+    with Krylov solves of ``Delta(sigma)``, ``sigma = lam + shift scale`` just right of the
+    predicted root; its speed
+    ``dlam/dtau`` from the right and left null vectors gives the Newton step
+    ``tau <- tau - Re lam / Re(dlam/dtau)`` and the prediction of the next root.  The delay
+    converges quadratically to the crossing of that branch; it need not be the first crossing
+    of the network (:mod:`pinsym._march` checks that).  Raises :class:`ConvergenceError` if a
+    polish fails, the root does not move right as the delay grows, or the delay leaves
+    ``tau > 0``."""
+    scale = kit.scale()
+    lam = complex(lam.real, abs(lam.imag))
+    prev, small, it, s = math.inf, 0, 0, complex(np.nan)
+    k = kit.with_delay(parameter, tau)
+    for it in range(1, maxit + 1):
+        k = kit.with_delay(parameter, tau)
+        p = _track_polish(k, lam, v, w, shift * scale)
+        if not p.converged or p.left is None:
+            raise ConvergenceError(f"delay_margin: the root near {lam:.6g} at {parameter} = {tau:.10g} "
+                                   f"did not polish (backward error {p.residual:.3g})",
+                                   {"lam": lam, "tau": tau, "iteration": it})
+        lam, v, w = p.value, p.vector, p.left
+        s = root_speed(k, parameter, lam, v, w)
+        if not (np.isfinite(s) and s.real > 0):
+            raise ConvergenceError(f"delay_margin: the root {lam:.6g} at {parameter} = {tau:.10g} "
+                                   f"does not move right as the delay grows (dlam/dtau = {s:.3g})",
+                                   {"lam": lam, "tau": tau, "speed": s})
+        d_tau = -lam.real / s.real
+        step = abs(d_tau) / tau
+        if step <= 4 * _EPS:
+            break
+        if tau + d_tau <= 0:
+            raise ConvergenceError(f"delay_margin: the tracked root leaves {parameter} > 0",
+                                   {"lam": lam, "tau": tau, "d_tau": d_tau})
+        if step < 1e-9 and step > 0.5 * prev:      # stagnation at the rounding floor
+            small += 1
+            if small >= 2:
+                break
+        prev = step
+        tau = tau + d_tau
+        lam = complex(0.0, lam.imag + (s * d_tau).imag)   # first order: on the axis
+    else:
+        raise ConvergenceError(f"delay_margin: the tracked crossing did not converge in {maxit} "
+                               f"iterations", {"lam": lam, "tau": tau, "last_step": prev})
+    return Crossing(omega=abs(lam.imag), tau=float(tau), speed=float(s.real),
+                    residual=k.backward_error(lam, v), iterations=it, parameter=parameter, v=v, w=w)
+
+
+def _track_polish(k, lam, v, w, shift):
+    """The root of ``k`` near ``lam``: two-sided Newton (:func:`pinsym.spectrum.polish._polish`,
+    factorisations at the iterate) when ``k`` factorises; else residual inverse iteration with
+    Krylov solves at ``lam + shift``, the shift divided by 100 (at most twice) while it does not
+    converge: the root's neighbours (a torus's next modes, 1e-4 of the scale away) slow the
+    iteration down at a rate of about ``shift / distance``."""
+    from .spectrum.polish import _polish, _polish_rii
+
+    if not k.iterative:
+        return _polish(k, lam, v, w)
+    for attempt in range(3):
+        F = k.solver(lam + shift)
+        if v is None:       # (a root of the search, which keeps no vectors) inverse iteration
+            v = _starting_vectors(k.n, None, None)[0]
+            for _ in range(3):
+                v = _unit(F.solve(v))
+        p = _polish_rii(k, lam, v, F, w=w)
+        if p.converged:
+            return p
+        shift /= 100.0
+    return p
 
 
 def _newton_update(k, parameter, omega, v, w):

@@ -1,6 +1,8 @@
 """The march of :func:`pinsym.margins.delay_margin` (``method="march"``): the delay grows from 0
 with certified root counts until the network is unstable, the bracket is narrowed, and the
 crossing is solved by Newton's method on ``(omega, tau)`` seeded from the engine's dominant root.
+Without the certificate (``verify=False``, :class:`_Track`) the search's dominant root decides
+stability and the crossing root is tracked (:func:`pinsym._crossing.track`).
 
 Private; see :func:`pinsym.margins.delay_margin` for the algorithm and its guarantees.
 """
@@ -12,15 +14,19 @@ import math
 import numpy as np
 
 from . import _validate as _v
-from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, VERIFY_DELTA, DelayMargin, kit_of, newton,
-                        root_speed, verify_counts, zero_delay_bound)
+from ._crossing import (_AXIS_SEPARATION, MAX_VERIFY_DELTA, NEWTON_MAXIT, VERIFY_DELTA, DelayMargin,
+                        kit_of, newton, root_speed, track, verify_counts, zero_delay_bound)
 from .errors import ConvergenceError, ParameterError
 from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root
 
-__all__ = ["GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS", "march_margin"]
+__all__ = ["GROWTH", "TRACK_GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS",
+           "march_margin"]
 
 #: Ratio by which the march multiplies the delay while the network is stable.
 GROWTH = 2.0
+#: Ratio of the march without certificate (:class:`_Track`), whose searches cost more the
+#: farther the delay is past the crossing (the rightmost roots crowd there)
+TRACK_GROWTH = 1.5
 #: The stable/unstable bracket is narrowed by bisection to this ratio before Newton is seeded.
 BRACKET_RATIO = 1.05
 #: Default ``upper`` is ``UPPER_SCALE / R`` with ``R`` the root bound at zero delay.
@@ -32,9 +38,10 @@ OPTIONS = ("upper", "start", "delta", "max_evaluations")
 
 
 def march_margin(net, parameter, *, upper=None, start=None, delta=VERIFY_DELTA,
-                 max_evaluations=MAX_EVALUATIONS):
+                 max_evaluations=MAX_EVALUATIONS, verify=True):
     """The margin by marching (``net`` and ``parameter`` already checked); a :class:`DelayMargin`
-    whose ``crossing`` holds the null vectors, for continuation."""
+    whose ``crossing`` holds the null vectors, for continuation.  ``verify=False``: the march
+    of :class:`_Track`, on the search alone."""
     delta = _v.real("delta", delta, minimum=0.0, strict=True)
     if delta > MAX_VERIFY_DELTA:
         raise ParameterError(f"delta: expected a relative offset <= {MAX_VERIFY_DELTA}, got {delta!r}")
@@ -42,15 +49,20 @@ def march_margin(net, parameter, *, upper=None, start=None, delta=VERIFY_DELTA,
     kit = kit_of(net)
     R = zero_delay_bound(kit, parameter)
     upper = _v.real("upper", UPPER_SCALE / R if upper is None else upper, minimum=0.0, strict=True)
+    given = start is not None
     start = _v.real("start", min(upper, 0.25 / R) if start is None else start, minimum=0.0,
                     strict=True)
     if start > upper:
         raise ParameterError(f"start: expected start <= upper = {upper!r}, got {start!r}")
+    if not verify:
+        return _Track(net, kit, parameter, R, upper, delta, max_evaluations).run(start, given)
     return _March(net, kit, parameter, R, upper, delta, max_evaluations).run(start)
 
 
 class _March:
     """The search for one network: engine calls are counted against ``max_evaluations``."""
+
+    certified = True
 
     def __init__(self, net, kit, parameter, R, upper, delta, max_evaluations):
         self.net, self.kit, self.parameter, self.R = net, kit, parameter, R
@@ -82,7 +94,7 @@ class _March:
     def engine_result(self, value, bracket, status):
         return DelayMargin(value=float(value), omega=math.nan, bracket=tuple(map(float, bracket)),
                            evaluations=self.evaluations, method="engine", status=status,
-                           parameter=self.parameter, upper=self.upper)
+                           parameter=self.parameter, upper=self.upper, certified=self.certified)
 
     def run(self, start):
         self._spend()
@@ -153,3 +165,98 @@ class _March:
             return newton(self.kit, self.parameter, om0, tau0, v, w, NEWTON_MAXIT)
         except ConvergenceError:
             return None
+
+
+class _Track(_March):
+    """The march without certificate, for networks whose root counts are out of reach.
+
+    Stability at a delay is the sign of the search's dominant root (``dominant_root(...,
+    verify=False)``: collocation, Arnoldi and the rightward check of
+    :mod:`pinsym.spectrum.search`).  For ``tau_p`` the march starts at Proposition 1's
+    ``tau_p^*`` (:func:`pinsym.criteria.tau_p_star`), below which the network is stable for
+    every ``tau_r`` by the theorem: no search at smaller delays, and none at zero.  The delay
+    grows by :data:`TRACK_GROWTH` while stable.  A complex dominant root at a stable delay, or
+    the dominant root at the first unstable one, is tracked to the crossing of its branch
+    (:func:`~pinsym._crossing.track`: Newton on ``Re lam(tau) = 0``, polished by residual
+    inverse iteration, Krylov solves on a large network); the crossing is accepted when the
+    search finds the network stable at ``tau* (1 - d)``, and then the crossing root is right
+    of the axis at ``tau* (1 + d)`` by its speed.  If the search finds an unstable root at
+    ``tau* (1 - d)``, that root crossed first and is tracked in turn.  When a tracking fails,
+    the bracket is bisected once more and the unstable end tracked again."""
+
+    certified = False
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.found = {}
+
+    def unstable(self, tau):
+        """Whether the search's dominant root at ``tau`` has ``Re > 0`` (the root is kept)."""
+        self._spend()
+        r = dominant_root(self.at(tau), verify=False)
+        self.found[tau] = r.value
+        return r.value.real > 0
+
+    def run(self, start, given=False):
+        lo = 0.0
+        if self.parameter == "tau_p" and self.net.m > 0 and not given:
+            from .criteria import tau_p_star
+
+            lo = min(float(tau_p_star(self.net)) * (1 - 1e-12), self.upper)
+        if lo == 0.0:
+            if self.unstable(0.0):
+                return self.engine_result(0.0, (0.0, 0.0), "unstable_at_zero")
+        tau = min(self.upper, max(start, TRACK_GROWTH * lo))
+        while True:
+            if self.unstable(tau):
+                return self.locate(lo, tau)
+            lo = tau
+            lam = self.found[tau]
+            if abs(lam.imag) > 1e-9 * max(1.0, abs(lam)):
+                # a complex dominant root moving right crosses first, unless another overtakes
+                x = self.cross(lam, tau)
+                if x is not None and tau < x.tau <= self.upper:
+                    return self.accept(x, lo)
+            if tau >= self.upper:
+                return self.engine_result(math.inf, (self.upper, math.inf), "stable_up_to_upper")
+            tau = min(self.upper, tau * TRACK_GROWTH)
+
+    def cross(self, lam, tau):
+        """The crossing of the branch through the search's root ``lam`` at ``tau``, or None."""
+        self._spend()
+        try:
+            return track(self.kit, self.parameter, lam, tau)
+        except ConvergenceError:
+            return None
+
+    def locate(self, lo, hi):
+        """The crossing in ``(lo, hi]`` from the unstable root at ``hi``."""
+        while True:
+            x = self.cross(self.found[hi], hi)
+            if x is not None and lo < x.tau <= hi * (1 + 1e-12):
+                return self.accept(x, lo)
+            mid = math.sqrt(lo * hi) if lo > 0 else 0.5 * hi
+            if self.unstable(mid):
+                hi = mid
+            else:
+                lo = mid
+
+    def accept(self, x, lo):
+        """The margin of crossing ``x`` if the search finds the network stable just below it;
+        else that of the root unstable there, tracked in turn (recursively; bisection when its
+        tracking fails)."""
+        d = self.delta
+        if np.isfinite(x.speed) and x.speed != 0:
+            d = max(d, _AXIS_SEPARATION * self.R / (abs(x.speed) * x.tau))
+        d = min(d, MAX_VERIFY_DELTA)
+        below = x.tau * (1 - d)
+        if not self.unstable(below):
+            return DelayMargin.from_crossing(x, d, self.evaluations, "march+track", self.upper,
+                                             certified=self.certified)
+        if below <= lo:
+            raise ConvergenceError("delay_margin: the search finds the network unstable below a "
+                                   "delay it found stable", {"lo": lo, "tau": below})
+        y = self.cross(self.found[below], below)
+        if y is None or not (lo < y.tau <= below * (1 + 1e-12)):
+            return self.locate(lo, below)
+        return self.accept(y, lo)

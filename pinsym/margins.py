@@ -13,9 +13,11 @@
 
 The curve of margins over a family of networks is :func:`pinsym.boundaries.stability_boundary`.
 
-Nothing here uses :mod:`pinsym.criteria`: a margin is certified by the root count of
-:mod:`pinsym.spectrum` on both sides of a crossing ``Delta(j omega; tau) v = 0`` solved to
-machine precision, so the propositions of [1]_ can be tested against it.
+The certified margin uses nothing of :mod:`pinsym.criteria`: it is certified by the root count
+of :mod:`pinsym.spectrum` on both sides of a crossing ``Delta(j omega; tau) v = 0`` solved to
+machine precision, so the propositions of [1]_ can be tested against it.  The margin without
+certificate (``verify=False``, the default above :data:`~pinsym.spectrum.VERIFY_MAX_N` nodes)
+starts its march at Proposition 1's ``tau_p^*``, below which the theorem proves stability.
 
 Two algorithms, one answer
 --------------------------
@@ -53,6 +55,8 @@ from __future__ import annotations
 
 import warnings
 
+import numpy as np
+
 from . import _march, _run, _sweep
 from . import _validate as _v
 from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, PARAMETERS, VERIFY_DELTA, Crossing,
@@ -61,6 +65,7 @@ from ._march import BRACKET_RATIO, GROWTH, MAX_EVALUATIONS, UPPER_SCALE
 from ._sweep import CERTIFY_GAPS, SWEEP_LOG, SWEEP_PER_PERIOD, SWEEP_RTOL
 from .errors import AssumptionError, ParameterError
 from .model import PinnedNetwork
+from . import spectrum as _spectrum
 
 __all__ = ["delay_margin", "solve_crossing", "crossing_delays", "Crossing", "DelayMargin",
            "PARAMETERS", "METHODS", "AUTO_METHOD", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT",
@@ -74,7 +79,8 @@ AUTO_METHOD = "march"
 
 
 def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "auto", *,
-                 max_seconds: float | None = None, progress: bool = False, **options: object) -> DelayMargin:
+                 verify: bool | None = None, max_seconds: float | None = None, progress: bool = False,
+                 **options: object) -> DelayMargin:
     """The exact delay margin: the smallest delay at which ``net`` stops being asymptotically stable.
 
     The delay ``parameter`` (``tau_p`` by default, or ``tau_r``) varies from 0; the other
@@ -91,6 +97,12 @@ def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "au
         can occur, then confirm the first crossing by root counts.  ``"auto"`` (default) is
         ``"march"`` (:data:`AUTO_METHOD`), which handles every network the sweep does and also
         reports networks unstable at zero delay or stable up to ``upper``.
+    verify : bool or None
+        ``True``: decide stability by certified root counts (both methods).  ``False``
+        (march only): by the search's dominant root, tracking the crossing root (see Notes);
+        ``DelayMargin.certified`` is then False.  ``None`` (default): certified for networks
+        of at most :data:`~pinsym.spectrum.VERIFY_MAX_N` nodes, as in
+        :func:`~pinsym.spectrum.dominant_root`.
     max_seconds : float or None
         Time budget of the whole computation (every root count and Newton step in it); when it
         runs out, :class:`~pinsym._run.BudgetExceeded` says where it stopped.
@@ -168,6 +180,24 @@ def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "au
     ``Delta = L + c D`` does not depend on the delays and is nonsingular under (H), so every
     crossing has ``omega > 0``.
 
+    *March without certificate* (``verify=False``).  Stability at a delay is the sign of the
+    search's dominant root (``dominant_root(..., verify=False)``, with its rightward check),
+    and no root count is made, so the march reaches networks of ``10^5`` nodes.  For
+    ``tau_p`` it starts at Proposition 1's ``tau_p^*`` (:func:`pinsym.criteria.tau_p_star`:
+    stable below it for every ``tau_r``, zero delay included, by the theorem) unless ``start``
+    is given, and grows by ``TRACK_GROWTH = 1.5`` (the search costs more the farther the
+    delay is past the crossing).  The root that crosses is tracked rather than bracketed: a
+    complex dominant root at a stable delay, or the dominant root at the first unstable one,
+    is followed to the crossing of its branch by Newton's method on ``Re lam(tau) = 0``, the
+    root polished at each delay by residual inverse iteration with solves of ``Delta`` just
+    right of it (Krylov iterations on a large network) and the step from its speed
+    ``dlam/dtau``.  The crossing is accepted when the search finds no root right of the axis
+    at ``tau* (1 - delta)``; the crossing root is right of it at ``tau* (1 + delta)`` by its
+    speed.  If the search finds an unstable root at ``tau* (1 - delta)``, that root crossed
+    first and is tracked in turn; a tracking that fails is replaced by a bisection of the
+    bracket.  The answer is as reliable as the search at the delays it visits (a root that
+    the search misses at ``tau* (1 - delta)`` is not seen); ``certified`` is False.
+
     *Sweep.*  The candidate is the first crossing ``tau_0`` of :func:`crossing_delays` (exact
     up to the sweep resolution and the Brent tolerance, about ``1e-12``).  The root count in
     ``Re lam > 0`` must then be zero at delay 0, ``0.5 tau_0`` and ``(1 - gap) tau_0``, and
@@ -196,6 +226,13 @@ def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "au
     method = _v.choice("method", method, METHODS)
     if method == "auto":
         method = AUTO_METHOD
+    if verify is None:
+        verify = method == "sweep" or net.n <= _spectrum.VERIFY_MAX_N
+    elif not isinstance(verify, (bool, np.bool_)):
+        raise ParameterError(f"verify: expected True, False or None, got {verify!r}")
+    if not verify and method == "sweep":
+        raise ParameterError("verify: the sweep's crossings are confirmed by root counts only "
+                             "(verify=False needs method='march')")
     allowed = _march.OPTIONS if method == "march" else _sweep.OPTIONS
     for name in options:
         if name not in allowed:
@@ -203,7 +240,7 @@ def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "au
                                  f"{', '.join(allowed)})")
     with _run.engine_call("delay_margin", net.n, max_seconds=max_seconds, progress=progress):
         if method == "march":
-            return _march.march_margin(net, parameter, **options)
+            return _march.march_margin(net, parameter, verify=bool(verify), **options)
         return _sweep.sweep_margin(net, parameter, **options)
 
 

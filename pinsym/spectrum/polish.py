@@ -61,6 +61,8 @@ class Polished:
     error : float
         Forward-error estimate (:meth:`~pinsym._delta.CharacteristicMatrix.root_error`): the
         distance below which two polished values may be one root; ``inf`` for a Jordan chain.
+    left : ndarray or None
+        The last left null-vector iterate (``None`` where the iteration broke down).
     """
 
     value: complex
@@ -69,6 +71,7 @@ class Polished:
     converged: bool
     vector: np.ndarray
     error: float = np.inf
+    left: np.ndarray | None = None
 
 
 def _polish(prob, lam, v=None, w=None, maxit=40):
@@ -133,20 +136,21 @@ def _polished(prob, lam, v, w, it, converged):
     lam = complex(lam)
     with np.errstate(over="ignore", invalid="ignore"):
         err = prob.root_error(lam, v, w) if np.isfinite(lam) else np.inf
-    return Polished(lam, prob.backward_error(lam, v), it, converged, v, err)
+    return Polished(lam, prob.backward_error(lam, v), it, converged, v, err, w)
 
 
-def _polish_rii(prob, lam, v, F, maxit=60):
+def _polish_rii(prob, lam, v, F, maxit=60, w=None):
     """Residual inverse iteration (Neumaier, SIAM J. Numer. Anal. 22 (1985) 914-923).
 
-    ``F`` factorises a fixed matrix near ``Delta(lam)`` (the shift's); each step solves the
+    ``F`` factorises a fixed matrix near ``Delta(lam)`` (the shift's); ``w`` starts the left
+    vector (default ``conj(v)``, exact for a symmetric ``Delta``).  Each step solves the
     scalar two-sided Rayleigh equation ``w^H Delta(mu) v = 0`` by Newton and corrects
     ``v <- v - F^{-1} Delta(mu) v`` (and ``w`` likewise with ``F^{-H}``).  Linear
     convergence, at a rate proportional to the distance of the shift to the root.
     Returns a :class:`Polished` record like :func:`_polish`."""
     v = np.asarray(v, dtype=complex)
     v = v / np.linalg.norm(v)
-    w = v.conj()
+    w = v.conj() if w is None else np.asarray(w, dtype=complex) / np.linalg.norm(w)
     scale = prob.scale()
     converged = False
     it = 0

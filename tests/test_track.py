@@ -1,0 +1,152 @@
+"""The delay margin without certificate: ``delay_margin(..., verify=False)`` (the march of
+``pinsym._march._Track``, the default above ``VERIFY_MAX_N`` nodes) and the root tracking of
+``pinsym._crossing.track``.
+
+References are independent of the tracking: closed forms (the single node, ``pi / (4)``; the
+all-pinned torus, the ``theta = 0`` mode's ``pi / (2 c)``; the decoupled ring in ``tau_r``), the
+certified march (root counts on both sides of a Newton crossing on ``(omega, tau)``) and the
+frequency sweep (Brent on the crossing condition, then root counts)."""
+
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import pinsym as ps
+import pinsym._delta as _delta
+import pinsym.spectrum.search as _search
+from pinsym import PinnedNetwork
+from pinsym._crossing import kit_of, track
+from pinsym.criteria import tau_p_star
+from pinsym.errors import ParameterError
+from pinsym.margins import delay_margin
+from pinsym.spectrum import cache_clear
+
+from .oracles import single_node
+from .test_margins import CROSS_CHECKS, all_pinned_mode_margin
+
+
+def _er_net(n=150, seed=3, c=2.0, tau_r=0.1):
+    g = nx.gnp_random_graph(n, 3.4 / n, seed=seed)
+    g = nx.convert_node_labels_to_integers(g.subgraph(max(nx.connected_components(g), key=len)))
+    rng = np.random.default_rng(seed)
+    pins = sorted(rng.choice(g.number_of_nodes(), int(0.3 * g.number_of_nodes()), replace=False).tolist())
+    return PinnedNetwork(sp.csr_matrix(nx.laplacian_matrix(g).astype(float)), pinned=pins, c=c,
+                         tau_r=tau_r, tau_p=0.1)
+
+
+def test_track_single_node_to_pi_over_4():
+    # y' = -2 y(t - tau): the principal root W_0(-2 tau) / tau is unstable at tau = 1.2 and
+    # crosses at tau = pi / 4 with omega = 2 (c tau = pi / 2).  Newton on Re lam(tau) = 0
+    # ends at a relative step of 4 eps: 1e-14 leaves room for the last polish.
+    c, tau = 2.0, 1.2
+    lam = single_node(c, tau, branches=(0,))[0]
+    assert lam.real > 0
+    x = track(kit_of(PinnedNetwork([[0.0]], pinned=[0], c=c)), "tau_p", lam, tau)
+    assert abs(x.tau - math.pi / 4) <= 1e-14 and abs(x.omega - 2.0) <= 1e-14
+    # d lam / d tau at the crossing: -lam^2 / (1 + tau lam) (implicit differentiation of
+    # lam + c e^{-lam tau} = 0), real part at lam = 2j, tau = pi / 4
+    lam0 = 2j
+    assert abs(x.speed - (-lam0 ** 2 / (1 + math.pi / 4 * lam0)).real) <= 1e-12
+
+
+@pytest.mark.parametrize("krylov", [False, True])
+def test_uncertified_margin_matches_the_certified_march(monkeypatch, krylov):
+    # The certified march (root counts, Newton on (omega, tau) with LU solves at the root)
+    # and the tracking march (the search's dominant roots, residual inverse iteration from a
+    # shift 1e-3 of the scale off the root) share only the search; both end at a relative
+    # step of a few eps in tau, so 1e-12 relative fails on any other crossing.  With
+    # ``krylov`` the tracking polishes with Krylov solves, the path of networks above
+    # ITERATIVE_MIN_N nodes.
+    net = _er_net()
+    ref = delay_margin(net, verify=True)
+    assert ref.certified and ref.method == "march+newton"
+    if krylov:
+        monkeypatch.setattr(_delta, "ITERATIVE_MIN_N", 50)
+        monkeypatch.setattr(_search, "_RII_MIN_N", 50)
+    calls = []
+    real_init = _delta.Iterative.__init__
+
+    def spy(self, *a, **kw):
+        calls.append(1)
+        real_init(self, *a, **kw)
+
+    monkeypatch.setattr(_delta.Iterative, "__init__", spy)
+    cache_clear()
+    got = delay_margin(net, verify=False)
+    cache_clear()
+    assert bool(calls) == krylov
+    assert got.certified is False and got.method == "march+track" and got.status == "crossing"
+    assert abs(got.value - ref.value) <= 1e-12 * ref.value
+    assert abs(got.omega - ref.omega) <= 1e-12 * ref.omega
+    assert abs(got.speed - ref.speed) <= 1e-8 * abs(ref.speed)    # the same root, other vectors
+    assert got.bracket[0] < got.value < got.bracket[1]
+    assert got.residual <= 1e-13
+    # the march starts at Proposition 1's tau_p* (stable below it by the theorem), so it
+    # searches at fewer delays than the certified march counts at
+    assert tau_p_star(net) < got.value
+    assert got.evaluations < ref.evaluations
+
+
+@pytest.mark.parametrize("name", [k for k in CROSS_CHECKS if k != "star4"])
+def test_uncertified_margin_matches_the_sweep(name):
+    # The frequency sweep (Brent on the crossing condition, root counts) against the tracking
+    # march on test_margins' cross-check networks (the star's margin is 12.5 / 4: its
+    # root counts take long; the others cover directed, tau_r and several pins); 1e-9 as
+    # there, and the closed forms to 1e-11.
+    make, parameter, closed = CROSS_CHECKS[name]
+    net = make()
+    sweep = delay_margin(net, parameter, method="sweep")
+    got = delay_margin(net, parameter, verify=False)
+    assert got.method == "march+track" and not got.certified and got.is_crossing
+    np.testing.assert_allclose(got.value, sweep.value, rtol=1e-9)
+    np.testing.assert_allclose(got.omega, sweep.omega, rtol=1e-9)
+    if closed is not None:
+        np.testing.assert_allclose(got.value, closed, rtol=1e-11)
+
+
+def test_all_pinned_torus_margin_is_pi_over_2c(monkeypatch):
+    # 40 x 40 periodic grid, every node pinned, tau_r = 0: each Laplacian mode theta gives
+    # lam + theta + c e^{-lam tau_p} = 0, whose first crossing acos(-theta / c) / sqrt(c^2 -
+    # theta^2) grows with theta; the margin is the theta = 0 mode's, pi / (2 c), omega = c.
+    # The next modes (theta = 2 - 2 cos(2 pi / 40), fourfold) cross 2.5e-3 later (relative)
+    # and their roots lie 2.5e-2 from the first one: the tracked root must be the first one,
+    # to 1e-12.  As on a network above VERIFY_MAX_N and ITERATIVE_MIN_N nodes (the 128 x 128
+    # torus, 16 384 nodes, takes minutes): the default is the march without certificate, and
+    # the search and the tracking solve by Krylov iterations.
+    m, c = 40, 10.0
+    monkeypatch.setattr(ps.spectrum, "VERIFY_MAX_N", 1000)
+    monkeypatch.setattr(_delta, "ITERATIVE_MIN_N", 1000)
+    g = nx.convert_node_labels_to_integers(nx.grid_2d_graph(m, m, periodic=True), ordering="sorted")
+    net = PinnedNetwork(nx.laplacian_matrix(g).astype(float), pinned=list(range(m * m)), c=c,
+                        tau_r=0.0, tau_p=0.1)
+    cache_clear()
+    got = delay_margin(net)
+    cache_clear()
+    second = all_pinned_mode_margin(2 - 2 * math.cos(2 * math.pi / m), c)[0]
+    assert math.pi / (2 * c) < got.bracket[1] < second
+    assert got.certified is False and got.method == "march+track"
+    assert abs(got.value - math.pi / (2 * c)) <= 1e-12 * got.value
+    assert abs(got.omega - c) <= 1e-12 * c
+
+
+def test_uncertified_statuses():
+    # tau_p = 0: stable for every tau_r (Proposition 1's proof); a single node with
+    # c tau_p = 2 > pi / 2 is unstable at tau_r = 0 already
+    net = PinnedNetwork.from_graph(nx.path_graph(3), pinned=[0], c=1.0)
+    m = delay_margin(net, "tau_r", verify=False, upper=50.0)
+    assert (m.value, m.status, m.bracket, m.certified) == (math.inf, "stable_up_to_upper",
+                                                           (50.0, math.inf), False)
+    m = delay_margin(PinnedNetwork([[0.0]], pinned=[0], c=1.0, tau_p=2.0), "tau_r", verify=False)
+    assert (m.value, m.status, m.method, m.certified) == (0.0, "unstable_at_zero", "engine", False)
+
+
+def test_verify_is_checked():
+    net = PinnedNetwork([[0.0]], pinned=[0], c=2.0)
+    with pytest.raises(ParameterError, match="verify"):
+        delay_margin(net, verify="no")
+    with pytest.raises(ParameterError, match="verify.*march"):
+        delay_margin(net, method="sweep", verify=False)
+    assert delay_margin(net).certified and delay_margin(net, method="sweep", verify=None).certified
