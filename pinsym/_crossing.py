@@ -21,7 +21,7 @@ from .model import PinnedNetwork
 from .spectrum import CertificateTooCostly, count_roots_right_of
 
 __all__ = ["PARAMETERS", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT", "Crossing",
-           "DelayMargin", "newton", "track", "TRACK_SHIFT", "root_speed", "verify_counts",
+           "DelayMargin", "newton", "newton_from_root", "track", "TRACK_SHIFT", "root_speed", "verify_counts",
            "zero_delay_bound", "check_net", "check_parameter", "kit_of"]
 
 #: The delays a margin can be taken in.
@@ -235,8 +235,12 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
     of the network (:mod:`pinsym._march` checks that).  Raises :class:`ConvergenceError` if a
     polish fails, the root does not move right as the delay grows, or the delay leaves
     ``tau > 0``."""
-    scale = kit.scale()
     lam = complex(lam.real, abs(lam.imag))
+    if not kit.iterative and v is None:
+        x = newton_from_root(kit, parameter, lam, tau, maxit, rightward=True)
+        if x is not None:
+            return x
+    scale = kit.scale()
     prev, small, it, s = math.inf, 0, 0, complex(np.nan)
     k = kit.with_delay(parameter, tau)
     for it in range(1, maxit + 1):
@@ -271,6 +275,27 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
                                f"iterations", {"lam": lam, "tau": tau, "last_step": prev})
     return Crossing(omega=abs(lam.imag), tau=float(tau), speed=float(s.real),
                     residual=k.backward_error(lam, v), iterations=it, parameter=parameter, v=v, w=w)
+
+
+def newton_from_root(kit, parameter, lam, tau, maxit=NEWTON_MAXIT, rightward=False):
+    """:func:`newton` on ``(omega, tau)`` seeded by the first-order prediction of the crossing
+    from the root ``lam`` (``Im lam >= 0``) at ``tau``; ``None`` if Newton fails, or with
+    ``rightward`` if the crossing found moves left.  (The tracking tries it first: about six
+    factorisations, against one per polish step at each delay.)"""
+    k = kit.with_delay(parameter, tau)
+    v, w = k.null_vectors(lam)
+    s = root_speed(k, parameter, lam, v, w)
+    tau0, om0 = tau, lam.imag
+    if np.isfinite(s) and s.real > 0:
+        tau0 = tau - lam.real / s.real
+        om0 = lam.imag + s.imag * (tau0 - tau)
+        if not tau0 > 0:
+            tau0, om0 = tau, lam.imag
+    try:
+        x = newton(kit, parameter, om0, tau0, v, w, maxit)
+    except ConvergenceError:
+        return None
+    return x if x.speed > 0 or not rightward else None
 
 
 def _track_polish(k, lam, v, w, shift):

@@ -14,8 +14,8 @@ import math
 import numpy as np
 
 from . import _validate as _v
-from ._crossing import (_AXIS_SEPARATION, MAX_VERIFY_DELTA, NEWTON_MAXIT, VERIFY_DELTA, DelayMargin,
-                        kit_of, newton, root_speed, track, verify_counts, zero_delay_bound)
+from ._crossing import (_AXIS_SEPARATION, MAX_VERIFY_DELTA, VERIFY_DELTA, DelayMargin,
+                        kit_of, newton_from_root, track, verify_counts, zero_delay_bound)
 from .errors import ConvergenceError, ParameterError
 from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root
 
@@ -151,20 +151,7 @@ class _March:
         """:func:`newton` seeded by the first-order prediction from the dominant root at ``hi``."""
         self._spend()
         r = dominant_root(self.at(hi))
-        lam = complex(r.value.real, abs(r.value.imag))
-        k = self.kit.with_delay(self.parameter, hi)
-        v, w = k.null_vectors(lam)
-        s = root_speed(k, self.parameter, lam, v, w)
-        tau0, om0 = hi, lam.imag
-        if np.isfinite(s) and s.real > 0:
-            tau0 = hi - lam.real / s.real
-            om0 = lam.imag + s.imag * (tau0 - hi)
-            if not (0 < tau0 <= hi):
-                tau0, om0 = hi, lam.imag
-        try:
-            return newton(self.kit, self.parameter, om0, tau0, v, w, NEWTON_MAXIT)
-        except ConvergenceError:
-            return None
+        return newton_from_root(self.kit, self.parameter, complex(r.value.real, abs(r.value.imag)), hi)
 
 
 class _Track(_March):

@@ -71,7 +71,7 @@ RIGHTWARD_TOL = 1e-3
 #: of a delay equation lie on the first branches, ``|Im lam| tau < pi`` or so, which 8
 #: Chebyshev intervals resolve to far better than a disc needs; its cost grows like ``N^2``
 #: (the step follows the stiffness ``N^2 / tau``; 16 intervals: 8.9 s against 1.6 s at 10^4 nodes)
-RIGHTWARD_N = 8
+RIGHTWARD_N = 6
 
 #: whether the search without certificate checks its roots against the rightmost collocation
 #: eigenvalues (:meth:`_Search._rightward`): on ``benchmarks/bench_coverage.py``'s random
