@@ -14,7 +14,8 @@ are its own:
 * ``dominant_root``: the default call (certified when the engine can, within its
   ``CERTIFY_MAX_SECONDS``), and the search alone (``verify=False``);
 * ``is_stable``: the verdict (certified, or ``CertificateTooCostly`` said at once);
-* ``delay_margin``: the first crossing in ``tau_p`` (default method);
+* ``delay_margin``: the first crossing in ``tau_p`` (default method; certified up to
+  ``VERIFY_MAX_N`` nodes, the march without certificate above);
 * ``sweep``: the dominant root's real part at 20 values of ``tau_p`` in ``[0.05, 1]``
   (``pinsym.parallel.map_tasks``, default executor), search alone;
 * ``simulate``: ``pinsym.simulate(net, t_end=100)``.
@@ -74,7 +75,8 @@ with warnings.catch_warnings(record=True) as caught:
             out.update(value=bool(ps.is_stable(net)), certified=True)
         elif case == "delay_margin":
             d = ps.delay_margin(net)
-            out.update(value=float(d.value), certified=True, method=str(getattr(d, "method", "")))
+            out.update(value=float(d.value), certified=bool(getattr(d, "certified", True)),
+                       method=str(getattr(d, "method", "")), evaluations=int(d.evaluations))
         elif case == "sweep":
             taus = np.linspace(0.05, 1.0, 20)
             vals = [ps.dominant_root(net.replace(tau_p=float(t)), verify=False).value.real for t in taus]

@@ -68,9 +68,12 @@ FALLBACK_NEV = 24
 RIGHTWARD_TOL = 1e-3
 
 #: the collocation intervals of that check (at most those of the search): the dominant roots
-#: of a delay equation lie on the first branches, ``|Im lam| tau < pi`` or so, which 8
-#: Chebyshev intervals resolve to far better than a disc needs; its cost grows like ``N^2``
-#: (the step follows the stiffness ``N^2 / tau``; 16 intervals: 8.9 s against 1.6 s at 10^4 nodes)
+#: of a delay equation lie on the first branches, ``|Im lam| tau < pi`` or so, which 6
+#: Chebyshev intervals resolve to far better than a disc needs; its cost grows faster than
+#: ``N^2`` (the step follows the stiffness ``N^2 / tau``, and ARPACK's restarts the step's
+#: separation of the rightmost eigenvalues): the benchmark network of 1e5 nodes at
+#: ``tau_p = 0.95``, where complex roots crowd 0.005 left of the axis, took 820 s on 8
+#: intervals, 53 s on 6 (estimate within 2e-5 of the polished root), 38 s on 4 (1.3e-3 off)
 RIGHTWARD_N = 6
 
 #: whether the search without certificate checks its roots against the rightmost collocation
