@@ -1,5 +1,9 @@
 """How often the uncertified search misses the dominant root (run by hand:
-``python benchmarks/bench_coverage.py [--networks 150] [--sizes 5 40]``).
+``python benchmarks/bench_coverage.py [--networks 150] [--sizes 5 40] [--margins]``).
+
+With ``--margins``: how often the delay margin in ``tau_p`` without certificate
+(``delay_margin(net, verify=False)``) differs from the certified one (``verify=True``), on the
+same random networks (those whose certified margin is a crossing), with the median times.
 
 Random networks (G(n, p) with n in [5, 40) by default, directed or not, every source component
 and one to three more nodes pinned, c in [0.1, 8], tau_r in [0, 1], tau_p in [0, 2]; seeded).
@@ -47,10 +51,15 @@ def main():
     ap.add_argument("--sizes", type=int, nargs=2, default=(5, 40), metavar=("MIN", "MAX"),
                     help="node counts drawn from [MIN, MAX) (default 5 40; above 40 the mean "
                          "degree is drawn from [2, 16])")
+    ap.add_argument("--margins", action="store_true",
+                    help="compare delay margins (verify=False against verify=True) instead")
     args = ap.parse_args()
 
     import pinsym as ps
     from pinsym import spectrum
+
+    if args.margins:
+        return margins(args)
 
     refs = []
     for net in networks(args.networks, tuple(args.sizes)):
@@ -80,6 +89,52 @@ def main():
                   f"{statistics.median(times) * 1e3:.1f} ms |", flush=True)
     finally:
         spectrum.UNCERTIFIED_EXTRA_DISCS, search.RIGHTWARD_CHECK = default_discs, default_check
+
+
+def margins(args):
+    """The ``--margins`` table."""
+    import pinsym as ps
+    from pinsym import spectrum
+
+    wrong, skipped, rows = [], 0, []
+    for i, net in enumerate(networks(args.networks, tuple(args.sizes))):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            spectrum.cache_clear()
+            t0 = time.perf_counter()
+            try:
+                ref = ps.delay_margin(net, verify=True, max_seconds=120)
+            except ps.PinsymError:
+                skipped += 1
+                continue
+            t1 = time.perf_counter()
+            if not ref.is_crossing:
+                skipped += 1
+                continue
+            spectrum.cache_clear()  # the search from scratch, not the certified results kept
+            t2 = time.perf_counter()
+            try:
+                got = ps.delay_margin(net, verify=False).value
+            except ps.PinsymError as exc:
+                got = f"{type(exc).__name__}"
+            t3 = time.perf_counter()
+        rows.append((t1 - t0, t3 - t2))
+        if not (isinstance(got, float) and abs(got - ref.value) <= 1e-9 * ref.value):
+            # the third opinion: the frequency sweep cannot step over a window of instability,
+            # which the certified march can
+            try:
+                sweep = ps.delay_margin(net, method="sweep", max_seconds=120).value
+            except ps.PinsymError as exc:
+                sweep = f"{type(exc).__name__}"
+            wrong.append({"network": i, "n": net.n, "without certificate": got,
+                          "certified march": ref.value, "sweep": sweep})
+    print("| margins compared | differ from the certified march by > 1e-9 (relative) | skipped (no certified crossing) | "
+          "median certified | median without certificate |")
+    print("|---|---|---|---|---|")
+    print(f"| {len(rows)} | {len(wrong)} | {skipped} | "
+          f"{statistics.median([a for a, _ in rows]):.2f} s | {statistics.median([b for _, b in rows]):.2f} s |")
+    for w in wrong:
+        print("differs:", w)
 
 
 if __name__ == "__main__":

@@ -150,3 +150,24 @@ def test_verify_is_checked():
     with pytest.raises(ParameterError, match="verify.*march"):
         delay_margin(net, method="sweep", verify=False)
     assert delay_margin(net).certified and delay_margin(net, method="sweep", verify=None).certified
+
+
+def test_window_of_instability_that_the_certified_march_steps_over():
+    # A tree-like 11-node graph from bench_coverage.py's draws, node 0 pinned: unstable for
+    # tau_p in (0.88616, ~1.3), stable again until 3.40014 (root counts at 0.8861 / 0.8862:
+    # 0 / 2, at 1.5 and 2.5: 0).  The certified march samples 0.25 / R 2^k and steps over the
+    # window (its documented weakness); the tracking march's first probe above tau_p* = 0.4618
+    # finds a complex dominant root and tracks it to the window's edge.  The frequency sweep,
+    # which cannot step over a window, is the reference (1e-9 as in test_margins).
+    edges = [(0, 2), (0, 4), (1, 4), (1, 9), (2, 3), (3, 5), (3, 8), (4, 6), (5, 9), (5, 10), (7, 10)]
+    g = nx.Graph(edges)
+    net = PinnedNetwork(nx.laplacian_matrix(g, nodelist=range(11)).astype(float).toarray(), pinned=[0],
+                        c=2.55350455672024, tau_r=0.9383412868646139)
+    sweep = delay_margin(net, method="sweep")
+    got = delay_margin(net, verify=False)
+    assert abs(sweep.value - 0.88616) < 1e-5
+    np.testing.assert_allclose(got.value, sweep.value, rtol=1e-9)
+    np.testing.assert_allclose(got.omega, sweep.omega, rtol=1e-9)
+    assert ps.count_roots_right_of(net.replace(tau_p=1.5), 0.0) == 0      # the window closes
+    march = delay_margin(net, verify=True)
+    assert march.value > 3.4                                             # stepped over it
