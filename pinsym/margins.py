@@ -61,7 +61,7 @@ from . import _march, _run, _sweep
 from . import _validate as _v
 from ._crossing import (MAX_VERIFY_DELTA, NEWTON_MAXIT, PARAMETERS, VERIFY_DELTA, Crossing,
                         DelayMargin, check_net, check_parameter, kit_of, newton)
-from ._march import BRACKET_RATIO, GROWTH, MAX_EVALUATIONS, UPPER_SCALE
+from ._march import BRACKET_RATIO, GROWTH, MAX_EVALUATIONS, TRACK_GROWTH, UPPER_SCALE
 from ._sweep import CERTIFY_GAPS, SWEEP_LOG, SWEEP_PER_PERIOD, SWEEP_RTOL
 from .errors import AssumptionError, ParameterError
 from .model import PinnedNetwork
@@ -69,7 +69,7 @@ from . import spectrum as _spectrum
 
 __all__ = ["delay_margin", "solve_crossing", "crossing_delays", "Crossing", "DelayMargin",
            "PARAMETERS", "METHODS", "AUTO_METHOD", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT",
-           "GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "SWEEP_LOG",
+           "GROWTH", "TRACK_GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "SWEEP_LOG",
            "SWEEP_PER_PERIOD", "CERTIFY_GAPS", "SWEEP_RTOL", "exact_delay_margin"]
 
 #: The values of ``method`` of :func:`delay_margin`.
