@@ -16,10 +16,10 @@ import numpy as np
 from . import _validate as _v
 from ._crossing import (_AXIS_SEPARATION, MAX_VERIFY_DELTA, VERIFY_DELTA, DelayMargin,
                         kit_of, newton_from_root, track, verify_counts, zero_delay_bound)
-from .errors import ConvergenceError, ParameterError
-from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root
+from .errors import ConvergenceError, ParameterError, PinsymError
+from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root, rightmost_roots
 
-__all__ = ["GROWTH", "TRACK_GROWTH", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS",
+__all__ = ["GROWTH", "TRACK_GROWTH", "PREDICT_ROOTS", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS",
            "march_margin"]
 
 #: Ratio by which the march multiplies the delay while the network is stable.
@@ -27,6 +27,9 @@ GROWTH = 2.0
 #: Ratio of the march without certificate (:class:`_Track`), whose searches cost more the
 #: farther the delay is past the crossing (the rightmost roots crowd there)
 TRACK_GROWTH = 1.5
+#: Rightmost roots (the search's) whose crossings the certified march predicts at each stable
+#: step (:meth:`_March.predicted`)
+PREDICT_ROOTS = 4
 #: The stable/unstable bracket is narrowed by bisection to this ratio before Newton is seeded.
 BRACKET_RATIO = 1.05
 #: Default ``upper`` is ``UPPER_SCALE / R`` with ``R`` the root bound at zero delay.
@@ -104,17 +107,62 @@ class _March:
         bracket = self.march(start)
         if bracket is None:
             return self.engine_result(math.inf, (self.upper, math.inf), "stable_up_to_upper")
+        if isinstance(bracket, DelayMargin):
+            return bracket
         return self.locate(*bracket)
 
     def march(self, tau):
-        """``(lo, hi)``, stable at ``lo`` and not at ``hi``; ``None`` if stable up to ``upper``."""
+        """``(lo, hi)``, stable at ``lo`` and not at ``hi``; ``None`` if stable up to ``upper``;
+        or the margin of a crossing predicted between two steps (:meth:`predicted`)."""
         lo = 0.0
         while not self.unstable(tau):
             lo = tau
             if tau >= self.upper:
                 return None
-            tau = min(self.upper, tau * GROWTH)
+            nxt = min(self.upper, tau * GROWTH)
+            m = self.predicted(tau, nxt)
+            if m is not None:
+                return m        # (a margin, or a bracket ending before nxt)
+            tau = nxt
         return lo, tau
+
+    def predicted(self, tau, nxt):
+        """A crossing between the stable delay ``tau`` and the next step ``nxt``, predicted from
+        the search's :data:`PREDICT_ROOTS` rightmost roots at ``tau``: each complex one is
+        followed to the crossing of its branch (:func:`~pinsym._crossing.track`), and the first
+        crossing in ``(tau, nxt]`` is checked by the certified counts on either side.  Returns
+        its margin, or ``(tau, hi)`` when a root is unstable already below it, or None.  The
+        step could pass over a window of instability that such a root opens (an 11-node
+        network: unstable from 0.886 to about 1.3 only, sampled at 0.74 and 1.48)."""
+        self._spend()
+        try:
+            roots = rightmost_roots(self.at(tau), PREDICT_ROOTS, verify=False)
+        except PinsymError:
+            return None
+        crossings = []
+        for r in roots:
+            lam = r.value
+            if lam.imag > 1e-9 * max(1.0, abs(lam)):
+                self._spend()
+                try:
+                    with np.errstate(over="ignore", invalid="ignore"):   # (far-left roots)
+                        x = track(self.kit, self.parameter, lam, tau)
+                except ConvergenceError:
+                    continue
+                if not (np.isfinite(x.tau) and np.isfinite(x.omega)):
+                    continue
+                if tau < x.tau <= nxt:
+                    crossings.append(x)
+        if not crossings:
+            return None
+        x = min(crossings, key=lambda c: c.tau)
+        kb, ka, dl, ev = verify_counts(self.net, self.parameter, x.tau, x.speed, self.delta, self.R)
+        self._spend(ev)
+        if kb == 0 and ka > 0:
+            return DelayMargin.from_crossing(x, dl, self.evaluations, "march+newton", self.upper)
+        if kb > 0:
+            return tau, x.tau * (1 - dl)
+        return None
 
     def locate(self, lo, hi):
         """The first crossing in ``(lo, hi]``: bisection, Newton, checks on either side."""
@@ -212,9 +260,11 @@ class _Track(_March):
         """The crossing of the branch through the search's root ``lam`` at ``tau``, or None."""
         self._spend()
         try:
-            return track(self.kit, self.parameter, lam, tau)
+            with np.errstate(over="ignore", invalid="ignore"):
+                x = track(self.kit, self.parameter, lam, tau)
         except ConvergenceError:
             return None
+        return x if np.isfinite(x.tau) and np.isfinite(x.omega) else None
 
     def locate(self, lo, hi):
         """The crossing in ``(lo, hi]`` from the unstable root at ``hi``."""

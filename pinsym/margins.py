@@ -24,7 +24,8 @@ Two algorithms, one answer
 ``method="march"`` (a march of the delay with root counts, then Newton on ``(omega, tau)``)
 and ``method="sweep"`` (a frequency sweep over the band where crossings can occur, then root
 counts) share no step but the engine's root count, and they have different weaknesses: a march
-could step over a narrow window of instability, which the sweep cannot; the sweep uses dense
+could step over a window of instability that no root it follows opens, which the sweep cannot
+(it follows the rightmost roots at each step to their crossings); the sweep uses dense
 eigenvalue problems at every frequency and must find a crossing, while the march also reports
 networks unstable at zero delay or stable up to a given delay, and its crossing seeds the
 continuation of :func:`~pinsym.boundaries.stability_boundary`.  Both are kept as cross-checks
@@ -168,8 +169,14 @@ def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "au
     :func:`pinsym.spectrum.count_roots_right_of` (``0`` roots with ``Re > 0`` iff the
     dominant root has ``Re < 0``; a root on the axis raises and the delay is nudged).
     Starting at ``start`` the delay is multiplied by ``GROWTH = 2`` while the network is
-    stable, which brackets the margin: ``lo`` stable, ``hi`` not.  Like any sampling of the
-    delay axis, a window of instability narrower than a step could be stepped over.
+    stable, which brackets the margin: ``lo`` stable, ``hi`` not.  At each stable step the
+    search's ``PREDICT_ROOTS = 4`` rightmost roots (without certificate) are followed to the
+    crossings of their branches (as in the march without certificate, below); the first
+    crossing before the next step, if any, is checked by the counts on either side and
+    returned, so that a window of instability that such a root opens between two steps is
+    not stepped over (an 11-node network unstable from 0.886 to about 1.3 only, sampled at
+    0.74 and 1.48, gave 3.40 before).  A window opened by a root that is not among them at
+    the step can still be stepped over, as by any sampling of the delay axis.
     The bracket is bisected (geometric mean) to ``hi / lo <= BRACKET_RATIO``; the engine's
     dominant root ``lam_h`` at ``hi`` (in the right half-plane) seeds :func:`solve_crossing`
     through the first-order prediction ``tau_0 = hi - Re lam_h / Re(dlam/dtau)``.  A crossing

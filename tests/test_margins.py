@@ -394,18 +394,21 @@ def test_sweep_and_march_margins_agree(name):
         np.testing.assert_allclose([march.value, sweep.value], closed, rtol=1e-11)
 
 
-def test_march_steps_over_a_window_that_the_sweep_sees():
-    # A documented weakness of the march (delay_margin Notes): the directed 5-cycle with a
-    # chord, all pinned, c = 1, tau_p = 1.2 loses stability at tau_r = 0.9095 and regains it
-    # at 1.2576 (the first two crossings of the sweep); the march samples tau_r = 0.8, 1.6
-    # (both stable) and reports the next crossing, 2.98.  The sweep cannot miss the window.
+def test_march_finds_a_window_between_two_steps():
+    # The directed 5-cycle with a chord, all pinned, c = 1, tau_p = 1.2 loses stability at
+    # tau_r = 0.9095 and regains it at 1.2576 (the first two crossings of the sweep); the march
+    # samples tau_r = 0.8, 1.6 (both stable) and reported the next crossing, 2.98, until it
+    # followed the complex dominant root at 0.8 to its crossing before the next step
+    # (_March.predicted), confirmed there by the certified counts.  1e-9 as in the cross-checks.
     net = _directed().replace(pinned=range(5), c=1.0, tau_p=1.2)
     sweep, march = (delay_margin(net, "tau_r", method=m) for m in ("sweep", "march"))
     first, second = crossing_delays(net, "tau_r")[:2]
     assert sweep.value == first.tau and first.speed > 0 > second.speed
     assert count_roots_right_of(net.replace(tau_r=0.5 * (first.tau + second.tau))) > 0
     assert count_roots_right_of(net.replace(tau_r=0.5 * (second.tau + 1.6))) == 0
-    assert march.value > 2 * sweep.value        # the march's answer is a later crossing
+    assert count_roots_right_of(net.replace(tau_r=0.8)) == 0 == count_roots_right_of(net.replace(tau_r=1.6))
+    assert march.certified and march.method == "march+newton"
+    np.testing.assert_allclose(march.value, sweep.value, rtol=1e-9)
 
 
 def test_auto_is_march():

@@ -152,11 +152,12 @@ def test_verify_is_checked():
     assert delay_margin(net).certified and delay_margin(net, method="sweep", verify=None).certified
 
 
-def test_window_of_instability_that_the_certified_march_steps_over():
+def test_window_of_instability_between_two_steps():
     # A tree-like 11-node graph from bench_coverage.py's draws, node 0 pinned: unstable for
     # tau_p in (0.88616, ~1.3), stable again until 3.40014 (root counts at 0.8861 / 0.8862:
-    # 0 / 2, at 1.5 and 2.5: 0).  The certified march samples 0.25 / R 2^k and steps over the
-    # window (its documented weakness); the tracking march's first probe above tau_p* = 0.4618
+    # 0 / 2, at 1.5 and 2.5: 0).  The certified march, sampling 0.25 / R 2^k, stepped over the
+    # window (3.40014) until it followed a complex dominant root at a stable step to its
+    # crossing (_March.predicted); the tracking march's first probe above tau_p* = 0.4618
     # finds a complex dominant root and tracks it to the window's edge.  The frequency sweep,
     # which cannot step over a window, is the reference (1e-9 as in test_margins).
     edges = [(0, 2), (0, 4), (1, 4), (1, 9), (2, 3), (3, 5), (3, 8), (4, 6), (5, 9), (5, 10), (7, 10)]
@@ -170,4 +171,5 @@ def test_window_of_instability_that_the_certified_march_steps_over():
     np.testing.assert_allclose(got.omega, sweep.omega, rtol=1e-9)
     assert ps.count_roots_right_of(net.replace(tau_p=1.5), 0.0) == 0      # the window closes
     march = delay_margin(net, verify=True)
-    assert march.value > 3.4                                             # stepped over it
+    assert march.certified
+    np.testing.assert_allclose(march.value, sweep.value, rtol=1e-9)
