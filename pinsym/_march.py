@@ -156,7 +156,10 @@ class _March:
         if not crossings:
             return None
         x = min(crossings, key=lambda c: c.tau)
-        kb, ka, dl, ev = verify_counts(self.net, self.parameter, x.tau, x.speed, self.delta, self.R)
+        try:
+            kb, ka, dl, ev = verify_counts(self.net, self.parameter, x.tau, x.speed, self.delta, self.R)
+        except ConvergenceError:    # (a root on the axis there: the march goes on as before)
+            return None
         self._spend(ev)
         if kb == 0 and ka > 0:
             return DelayMargin.from_crossing(x, dl, self.evaluations, "march+newton", self.upper)
