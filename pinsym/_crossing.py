@@ -21,7 +21,7 @@ from .model import PinnedNetwork
 from .spectrum import CertificateTooCostly, count_roots_right_of
 
 __all__ = ["PARAMETERS", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT", "Crossing",
-           "DelayMargin", "newton", "newton_from_root", "track", "TRACK_SHIFT", "root_speed", "verify_counts",
+           "DelayMargin", "newton", "newton_from_root", "track", "TRACK_SHIFT", "root_speed", "verify_counts", "check_offset",
            "zero_delay_bound", "check_net", "check_parameter", "kit_of"]
 
 #: The delays a margin can be taken in.
@@ -206,12 +206,9 @@ def newton(kit, parameter, omega, tau, v=None, w=None, maxit=NEWTON_MAXIT):
             raise ConvergenceError(f"solve_crossing: Newton left tau > 0 (tau = {tau!r})",
                                    {"omega": omega, "tau": tau, "iteration": it})
         step = max(abs(d_om) / max(1.0, abs(omega)), abs(d_tau) / max(1.0, tau))
-        if step <= 4 * _EPS:
+        done, small = _settled(step, prev, small)
+        if done:
             break
-        if step < 1e-9 and step > 0.5 * prev:      # stagnation at the rounding floor
-            small += 1
-            if small >= 2:
-                break
         prev = step
     else:
         raise ConvergenceError(f"solve_crossing: Newton did not converge in {maxit} iterations",
@@ -242,7 +239,6 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
             return x
     scale = kit.scale()
     prev, small, it, s = math.inf, 0, 0, complex(np.nan)
-    k = kit.with_delay(parameter, tau)
     for it in range(1, maxit + 1):
         k = kit.with_delay(parameter, tau)
         p = _track_polish(k, lam, v, w, shift * scale)
@@ -258,15 +254,12 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
                                    {"lam": lam, "tau": tau, "speed": s})
         d_tau = -lam.real / s.real
         step = abs(d_tau) / tau
-        if step <= 4 * _EPS:
+        done, small = _settled(step, prev, small)
+        if done:
             break
         if tau + d_tau <= 0:
             raise ConvergenceError(f"delay_margin: the tracked root leaves {parameter} > 0",
                                    {"lam": lam, "tau": tau, "d_tau": d_tau})
-        if step < 1e-9 and step > 0.5 * prev:      # stagnation at the rounding floor
-            small += 1
-            if small >= 2:
-                break
         prev = step
         tau = tau + d_tau
         lam = complex(0.0, lam.imag + (s * d_tau).imag)   # first order: on the axis
@@ -302,13 +295,13 @@ def _track_polish(k, lam, v, w, shift):
     """The root of ``k`` near ``lam``: two-sided Newton (:func:`pinsym.spectrum.polish._polish`,
     factorisations at the iterate) when ``k`` factorises; else residual inverse iteration with
     Krylov solves at ``lam + shift``, the shift divided by 100 (at most twice) while it does not
-    converge: the root's neighbours (a torus's next modes, 1e-4 of the scale away) slow the
+    converge: the root's neighbours (a 64 x 64 torus's next modes, 7e-4 of the scale away) slow the
     iteration down at a rate of about ``shift / distance``."""
     from .spectrum.polish import _polish, _polish_rii
 
     if not k.iterative:
         return _polish(k, lam, v, w)
-    for attempt in range(3):
+    for _ in range(3):
         F = k.solver(lam + shift)
         if v is None:       # (a root of the search, which keeps no vectors) inverse iteration
             v = _starting_vectors(k.n, None, None)[0]
@@ -319,6 +312,17 @@ def _track_polish(k, lam, v, w, shift):
             return p
         shift /= 100.0
     return p
+
+
+def _settled(step, prev, small):
+    """The stop rule of :func:`newton` and :func:`track`: ``(done, small)``, done when the
+    relative step is below ``4 eps`` or has stagnated at the rounding floor twice (a step
+    below ``1e-9`` that is not half the previous one; ``small`` counts them)."""
+    if step <= 4 * _EPS:
+        return True, small
+    if step < 1e-9 and step > 0.5 * prev:
+        small += 1
+    return small >= 2, small
 
 
 def _newton_update(k, parameter, omega, v, w):
@@ -397,10 +401,7 @@ def verify_counts(net, parameter, tau, speed, delta, R):
     ``_AXIS_SEPARATION * R`` off the axis (by its ``speed``), whichever is larger, and grows
     tenfold while the count cannot separate the root from the axis.
     """
-    d = delta
-    if np.isfinite(speed) and speed != 0:
-        d = max(d, _AXIS_SEPARATION * R / (abs(speed) * tau))
-    d = min(d, MAX_VERIFY_DELTA)
+    d = check_offset(delta, speed, tau, R)
     calls = 0
     while True:
         try:
@@ -415,6 +416,16 @@ def verify_counts(net, parameter, tau, speed, delta, R):
             if d >= MAX_VERIFY_DELTA:
                 raise
             d = min(MAX_VERIFY_DELTA, 10 * d)
+
+
+def check_offset(delta, speed, tau, R):
+    """The relative offset of the checks on either side of a crossing at ``tau``: ``delta``, or
+    the offset that moves the crossing root ``_AXIS_SEPARATION * R`` off the axis by its
+    ``speed``, whichever is larger, at most :data:`MAX_VERIFY_DELTA`."""
+    d = delta
+    if np.isfinite(speed) and speed != 0:
+        d = max(d, _AXIS_SEPARATION * R / (abs(speed) * tau))
+    return min(d, MAX_VERIFY_DELTA)
 
 
 def zero_delay_bound(kit, parameter):

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from . import _validate as _v
-from ._crossing import (_AXIS_SEPARATION, MAX_VERIFY_DELTA, VERIFY_DELTA, DelayMargin,
+from ._crossing import (MAX_VERIFY_DELTA, VERIFY_DELTA, DelayMargin, check_offset,
                         kit_of, newton_from_root, track, verify_counts, zero_delay_bound)
 from .errors import ConvergenceError, ParameterError, PinsymError
 from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root, rightmost_roots
@@ -60,6 +60,11 @@ def march_margin(net, parameter, *, upper=None, start=None, delta=VERIFY_DELTA,
     if not verify:
         return _Track(net, kit, parameter, R, upper, delta, max_evaluations).run(start, given)
     return _March(net, kit, parameter, R, upper, delta, max_evaluations).run(start)
+
+
+def _complex(lam):
+    """Whether the root ``lam`` is not real (to rounding)."""
+    return abs(lam.imag) > 1e-9 * max(1.0, abs(lam))
 
 
 class _March:
@@ -141,17 +146,9 @@ class _March:
             return None
         crossings = []
         for r in roots:
-            lam = r.value
-            if lam.imag > 1e-9 * max(1.0, abs(lam)):
-                self._spend()
-                try:
-                    with np.errstate(over="ignore", invalid="ignore"):   # (far-left roots)
-                        x = track(self.kit, self.parameter, lam, tau)
-                except ConvergenceError:
-                    continue
-                if not (np.isfinite(x.tau) and np.isfinite(x.omega)):
-                    continue
-                if tau < x.tau <= nxt:
+            if r.value.imag > 0 and _complex(r.value):
+                x = self.cross(r.value, tau)
+                if x is not None and tau < x.tau <= nxt:
                     crossings.append(x)
         if not crossings:
             return None
@@ -198,6 +195,17 @@ class _March:
                                    f"{x.tau:.10g} touches the axis without crossing",
                                    {"omega": x.omega, "tau": x.tau, "speed": x.speed})
 
+    def cross(self, lam, tau):
+        """The crossing of the branch through the search's root ``lam`` at ``tau``
+        (:func:`~pinsym._crossing.track`), or None when the tracking fails."""
+        self._spend()
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):   # (far-left roots overflow)
+                x = track(self.kit, self.parameter, lam, tau)
+        except ConvergenceError:
+            return None
+        return x if np.isfinite(x.tau) and np.isfinite(x.omega) else None
+
     def newton_from(self, hi):
         """:func:`newton` seeded by the first-order prediction from the dominant root at ``hi``."""
         self._spend()
@@ -215,8 +223,9 @@ class _Track(_March):
     every ``tau_r`` by the theorem: no search at smaller delays, and none at zero.  The delay
     grows by :data:`TRACK_GROWTH` while stable.  A complex dominant root at a stable delay, or
     the dominant root at the first unstable one, is tracked to the crossing of its branch
-    (:func:`~pinsym._crossing.track`: Newton on ``Re lam(tau) = 0``, polished by residual
-    inverse iteration, Krylov solves on a large network); the crossing is accepted when the
+    (:func:`~pinsym._crossing.track`: Newton on ``Re lam(tau) = 0``, the root polished by
+    Newton where the kit factorises, by residual inverse iteration with Krylov solves on a
+    large network); the crossing is accepted when the
     search finds the network stable at ``tau* (1 - d)``, and then the crossing root is right
     of the axis at ``tau* (1 + d)`` by its speed.  If the search finds an unstable root at
     ``tau* (1 - d)``, that root crossed first and is tracked in turn.  When a tracking fails,
@@ -250,7 +259,7 @@ class _Track(_March):
                 return self.locate(lo, tau)
             lo = tau
             lam = self.found[tau]
-            if abs(lam.imag) > 1e-9 * max(1.0, abs(lam)):
+            if _complex(lam):
                 # a complex dominant root moving right crosses first, unless another overtakes
                 x = self.cross(lam, tau)
                 if x is not None and tau < x.tau <= self.upper:
@@ -258,16 +267,6 @@ class _Track(_March):
             if tau >= self.upper:
                 return self.engine_result(math.inf, (self.upper, math.inf), "stable_up_to_upper")
             tau = min(self.upper, tau * TRACK_GROWTH)
-
-    def cross(self, lam, tau):
-        """The crossing of the branch through the search's root ``lam`` at ``tau``, or None."""
-        self._spend()
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):
-                x = track(self.kit, self.parameter, lam, tau)
-        except ConvergenceError:
-            return None
-        return x if np.isfinite(x.tau) and np.isfinite(x.omega) else None
 
     def locate(self, lo, hi):
         """The crossing in ``(lo, hi]`` from the unstable root at ``hi``."""
@@ -285,10 +284,7 @@ class _Track(_March):
         """The margin of crossing ``x`` if the search finds the network stable just below it;
         else that of the root unstable there, tracked in turn (recursively; bisection when its
         tracking fails)."""
-        d = self.delta
-        if np.isfinite(x.speed) and x.speed != 0:
-            d = max(d, _AXIS_SEPARATION * self.R / (abs(x.speed) * x.tau))
-        d = min(d, MAX_VERIFY_DELTA)
+        d = check_offset(self.delta, x.speed, x.tau, self.R)
         below = x.tau * (1 - d)
         if not self.unstable(below):
             return DelayMargin.from_crossing(x, d, self.evaluations, "march+track", self.upper,
