@@ -21,7 +21,8 @@ from .model import PinnedNetwork
 from .spectrum import CertificateTooCostly, count_roots_right_of
 
 __all__ = ["PARAMETERS", "VERIFY_DELTA", "MAX_VERIFY_DELTA", "NEWTON_MAXIT", "Crossing",
-           "DelayMargin", "newton", "newton_from_root", "track", "TRACK_SHIFT", "root_speed", "verify_counts", "check_offset",
+           "DelayMargin", "newton", "newton_from_root", "track", "track_polish", "TRACK_SHIFT", "TRACK_MAX_STEP",
+           "TRACK_HALVINGS", "root_speed", "verify_counts", "check_offset",
            "zero_delay_bound", "check_net", "check_parameter", "kit_of"]
 
 #: The delays a margin can be taken in.
@@ -39,6 +40,13 @@ _AXIS_SEPARATION = 1e-8
 #: the predicted root: nearer, the Krylov solves of a large network slow down (``Delta`` is
 #: nearly singular there); farther, the residual inverse iteration converges more slowly
 TRACK_SHIFT = 1e-3
+#: Largest relative change of the delay in one step of :func:`track`: ``Re lam(tau)`` is
+#: concave along the benchmark's crossing branch (10^5 nodes: from ``tau_p = 1.244``, where the
+#: root is 0.148 right of the axis, Newton's step went to 0.799, past the crossing at 0.9565
+#: into a crowd of roots where the polish stalled)
+TRACK_MAX_STEP = 0.25
+#: Times :func:`track` halves a step after which the root does not polish
+TRACK_HALVINGS = 3
 #: Seed of the default starting vectors of :func:`newton`.
 _START_SEED = 20240607
 _EPS = np.finfo(float).eps
@@ -221,7 +229,7 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
     or ``None``: three steps of inverse iteration from a seeded random vector) at delay
     ``tau``: Newton's method on ``Re lam(tau) = 0``.
 
-    At each delay the root is polished (:func:`_track_polish`): by two-sided Newton with
+    At each delay the root is polished (:func:`track_polish`): by two-sided Newton with
     factorisations when the kit factorises, on a large sparse network (where factorisations are
     out of reach) by residual inverse iteration (:func:`pinsym.spectrum.polish._polish_rii`)
     with Krylov solves of ``Delta(sigma)``, ``sigma = lam + shift scale`` just right of the
@@ -239,13 +247,22 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
             return x
     scale = kit.scale()
     prev, small, it, s = math.inf, 0, 0, complex(np.nan)
+    good, halved = None, 0      # the last polished (tau, lam, v, w, speed); steps halved
     for it in range(1, maxit + 1):
         k = kit.with_delay(parameter, tau)
-        p = _track_polish(k, lam, v, w, shift * scale)
+        p = track_polish(k, lam, v, w, shift * scale)
         if not p.converged or p.left is None:
-            raise ConvergenceError(f"delay_margin: the root near {lam:.6g} at {parameter} = {tau:.10g} "
-                                   f"did not polish (backward error {p.residual:.3g})",
-                                   {"lam": lam, "tau": tau, "iteration": it})
+            if good is None or halved >= TRACK_HALVINGS:
+                raise ConvergenceError(f"delay_margin: the root near {lam:.6g} at {parameter} = {tau:.10g} "
+                                       f"did not polish (backward error {p.residual:.3g})",
+                                       {"lam": lam, "tau": tau, "iteration": it})
+            # (far from the crossing the branch can run into a crowd of roots, where the
+            # polish stalls: back to half the step)
+            halved += 1
+            t0, l0, v, w, s0 = good
+            tau = 0.5 * (t0 + tau)
+            lam = l0 + s0 * (tau - t0)
+            continue
         lam, v, w = p.value, p.vector, p.left
         s = root_speed(k, parameter, lam, v, w)
         if not (np.isfinite(s) and s.real > 0):
@@ -260,9 +277,11 @@ def track(kit, parameter, lam, tau, v=None, w=None, maxit=NEWTON_MAXIT, shift=TR
         if tau + d_tau <= 0:
             raise ConvergenceError(f"delay_margin: the tracked root leaves {parameter} > 0",
                                    {"lam": lam, "tau": tau, "d_tau": d_tau})
+        good = (tau, lam, v, w, s)
         prev = step
+        d_tau = max(-TRACK_MAX_STEP * tau, min(TRACK_MAX_STEP * tau, d_tau))
         tau = tau + d_tau
-        lam = complex(0.0, lam.imag + (s * d_tau).imag)   # first order: on the axis
+        lam = lam + s * d_tau           # first order (on the axis after a full Newton step)
     else:
         raise ConvergenceError(f"delay_margin: the tracked crossing did not converge in {maxit} "
                                f"iterations", {"lam": lam, "tau": tau, "last_step": prev})
@@ -291,7 +310,7 @@ def newton_from_root(kit, parameter, lam, tau, maxit=NEWTON_MAXIT, rightward=Fal
     return x if x.speed > 0 or not rightward else None
 
 
-def _track_polish(k, lam, v, w, shift):
+def track_polish(k, lam, v, w, shift):
     """The root of ``k`` near ``lam``: two-sided Newton (:func:`pinsym.spectrum.polish._polish`,
     factorisations at the iterate) when ``k`` factorises; else residual inverse iteration with
     Krylov solves at ``lam + shift``, the shift divided by 100 (at most twice) while it does not

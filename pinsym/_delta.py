@@ -191,6 +191,14 @@ class Iterative:
         off = np.asarray(abs(self.M).sum(axis=1)).ravel() - np.abs(self.M.diagonal())
         self.spd = bool(real and self.symmetric and np.all(diag.real > off))
 
+    def loose(self, rtol):
+        """The same solves to the relative residual ``rtol`` (a shallow copy): for iterations
+        that correct a residual, such as residual inverse iteration, whose convergence does not
+        need exact solves."""
+        out = copy.copy(self)
+        out.rtol = float(rtol)
+        return out
+
     def solve(self, b):
         """``Delta^{-1} b`` (``b`` a vector or a block of columns)."""
         return self._solve(self.M, self._dinv, b)

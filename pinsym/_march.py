@@ -14,19 +14,24 @@ import math
 import numpy as np
 
 from . import _validate as _v
-from ._crossing import (MAX_VERIFY_DELTA, VERIFY_DELTA, DelayMargin, check_offset,
-                        kit_of, newton_from_root, track, verify_counts, zero_delay_bound)
+from ._crossing import (MAX_VERIFY_DELTA, TRACK_SHIFT, VERIFY_DELTA, DelayMargin, track_polish,
+                        check_offset, kit_of, newton_from_root, track, verify_counts,
+                        zero_delay_bound)
 from .errors import ConvergenceError, ParameterError, PinsymError
 from .spectrum import CertificateTooCostly, count_roots_right_of, dominant_root, rightmost_roots
+from .spectrum.search import rightmost_from
 
 __all__ = ["GROWTH", "TRACK_GROWTH", "PREDICT_ROOTS", "BRACKET_RATIO", "UPPER_SCALE", "MAX_EVALUATIONS", "OPTIONS",
            "march_margin"]
 
 #: Ratio by which the march multiplies the delay while the network is stable.
 GROWTH = 2.0
-#: Ratio of the march without certificate (:class:`_Track`), whose searches cost more the
-#: farther the delay is past the crossing (the rightmost roots crowd there)
-TRACK_GROWTH = 1.5
+#: Ratio of the march without certificate (:class:`_Track`): a search costs several steps of
+#: the tracking, so fewer delays searched and a longer tracking win (the benchmark network of
+#: 10^5 nodes: searches at 0.622 and 1.244, 76 s and 84 s, the tracking 33 s, the check below
+#: the crossing 48 s: 243 s; by 1.5, searches at 0.467, 0.700 and 1.050 (65 s, 96 s, 101 s;
+#: a test beside them), the tracking 34 s, the check 49 s: 347 s)
+TRACK_GROWTH = 2.0
 #: Rightmost roots (the search's) whose crossings the certified march predicts at each stable
 #: step (:meth:`_March.predicted`)
 PREDICT_ROOTS = 4
@@ -225,11 +230,16 @@ class _Track(_March):
     the dominant root at the first unstable one, is tracked to the crossing of its branch
     (:func:`~pinsym._crossing.track`: Newton on ``Re lam(tau) = 0``, the root polished by
     Newton where the kit factorises, by residual inverse iteration with Krylov solves on a
-    large network); the crossing is accepted when the
-    search finds the network stable at ``tau* (1 - d)``, and then the crossing root is right
-    of the axis at ``tau* (1 + d)`` by its speed.  If the search finds an unstable root at
-    ``tau* (1 - d)``, that root crossed first and is tracked in turn.  When a tracking fails,
-    the bracket is bisected once more and the unstable end tracked again."""
+    large network); the crossing is accepted when the network is stable at ``tau* (1 - d)``,
+    and then the crossing root is right of the axis at ``tau* (1 + d)`` by its speed.  If a
+    root is unstable at ``tau* (1 - d)``, it crossed first and is tracked in turn.  When a
+    tracking fails, the bracket is bisected and tracked again from the new end.
+
+    Just below a crossing, stability is decided from the crossing root: polished there from
+    its vectors, and compared with the search's rightward check, the rightmost collocation
+    eigenvalues (:meth:`rightmost`); the search's discs (at the origin, and at the crossing
+    root, which the check finds outside it), more than half of a search at 10^5 nodes, are
+    left out.  The search runs when that is undecided."""
 
     certified = False
 
@@ -237,12 +247,33 @@ class _Track(_March):
         super().__init__(*args)
         self.found = {}
 
-    def unstable(self, tau):
-        """Whether the search's dominant root at ``tau`` has ``Re > 0`` (the root is kept)."""
+    def unstable(self, tau, hint=None):
+        """Whether the dominant root at ``tau`` has ``Re > 0`` (the root is kept).  From a root
+        known near it with its vectors (``hint = (lam, v, w)``) by :meth:`rightmost`; else,
+        or when that is undecided, the search's (``dominant_root(..., verify=False)``).  (From
+        the root of the last delay searched, without vectors, it was dearer than the search:
+        10^5 nodes, 115 s against 83 s; the real root there, among many near the origin,
+        polished slowly from a random vector.)"""
         self._spend()
-        r = dominant_root(self.at(tau), verify=False)
-        self.found[tau] = r.value
-        return r.value.real > 0
+        lam = self.rightmost(tau, *hint) if hint is not None else None
+        if lam is None:
+            lam = dominant_root(self.at(tau), verify=False).value
+        self.found[tau] = lam
+        return lam.real > 0
+
+    def rightmost(self, tau, lam, v=None, w=None):
+        """The rightmost root at ``tau`` from the root near ``lam`` (polished there,
+        :func:`~pinsym._crossing.track_polish`) by the search's rightward check alone
+        (:func:`~pinsym.spectrum.search.rightmost_from`): the search without its disc at the
+        origin, where the known root lies (10^5 nodes: the check just below the crossing
+        took 50 s instead of the search's 115 s).  None when a polish fails."""
+        k = self.kit.with_delay(self.parameter, tau)
+        lam = complex(lam.real, abs(lam.imag))
+        with np.errstate(over="ignore", invalid="ignore"):
+            p = track_polish(k, lam, v, w, TRACK_SHIFT * k.scale())
+            if not (p.converged and np.isfinite(p.value)):
+                return None
+            return rightmost_from(k, complex(p.value.real, abs(p.value.imag)), p.vector)
 
     def run(self, start, given=False):
         lo = 0.0
@@ -269,24 +300,29 @@ class _Track(_March):
             tau = min(self.upper, tau * TRACK_GROWTH)
 
     def locate(self, lo, hi):
-        """The crossing in ``(lo, hi]`` from the unstable root at ``hi``."""
+        """The crossing in ``(lo, hi]`` from the unstable root at ``hi``; when its tracking
+        fails, the bracket is bisected: an unstable midpoint's root is tracked back, a stable
+        one's complex dominant root forward."""
+        x = self.cross(self.found[hi], hi)
         while True:
-            x = self.cross(self.found[hi], hi)
             if x is not None and lo < x.tau <= hi * (1 + 1e-12):
                 return self.accept(x, lo)
             mid = math.sqrt(lo * hi) if lo > 0 else 0.5 * hi
             if self.unstable(mid):
                 hi = mid
+                x = self.cross(self.found[hi], hi)
             else:
                 lo = mid
+                x = self.cross(self.found[lo], lo) if _complex(self.found[lo]) else None
 
     def accept(self, x, lo):
-        """The margin of crossing ``x`` if the search finds the network stable just below it;
-        else that of the root unstable there, tracked in turn (recursively; bisection when its
-        tracking fails)."""
+        """The margin of crossing ``x`` if the network is stable just below it (:meth:`unstable`
+        from the crossing root); else that of the root unstable there, tracked in turn
+        (recursively; bisection when its tracking fails)."""
         d = check_offset(self.delta, x.speed, x.tau, self.R)
         below = x.tau * (1 - d)
-        if not self.unstable(below):
+        lam0 = complex(-x.speed * (x.tau - below), x.omega)     # (first order from the crossing)
+        if not self.unstable(below, hint=(lam0, x.v, x.w)):
             return DelayMargin.from_crossing(x, d, self.evaluations, "march+track", self.upper,
                                              certified=self.certified)
         if below <= lo:

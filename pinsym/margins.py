@@ -192,18 +192,21 @@ def delay_margin(net: PinnedNetwork, parameter: str = "tau_p", method: str = "au
     and no root count is made, so the march reaches networks of ``10^5`` nodes.  For
     ``tau_p`` it starts at Proposition 1's ``tau_p^*`` (:func:`pinsym.criteria.tau_p_star`:
     stable below it for every ``tau_r``, zero delay included, by the theorem) unless ``start``
-    is given, and grows by ``TRACK_GROWTH = 1.5`` (the search costs more the farther the
-    delay is past the crossing).  The root that crosses is tracked rather than bracketed: a
-    complex dominant root at a stable delay, or the dominant root at the first unstable one,
-    is followed to the crossing of its branch by Newton's method on ``Re lam(tau) = 0``, the
-    root polished at each delay by residual inverse iteration with solves of ``Delta`` just
-    right of it (Krylov iterations on a large network) and the step from its speed
-    ``dlam/dtau``.  The crossing is accepted when the search finds no root right of the axis
-    at ``tau* (1 - delta)``; the crossing root is right of it at ``tau* (1 + delta)`` by its
-    speed.  If the search finds an unstable root at ``tau* (1 - delta)``, that root crossed
-    first and is tracked in turn; a tracking that fails is replaced by a bisection of the
-    bracket.  The answer is as reliable as the search at the delays it visits (a root that
-    the search misses at ``tau* (1 - delta)`` is not seen); ``certified`` is False.
+    is given, and doubles (``TRACK_GROWTH``: a search costs several tracking steps).  The
+    root that crosses is tracked rather than bracketed: a complex dominant root at a stable
+    delay, or the dominant root at the first unstable one, is followed to the crossing of its
+    branch by Newton's method on ``Re lam(tau) = 0`` (steps of at most a quarter of the delay,
+    halved where the root does not polish), the root polished at each delay by residual
+    inverse iteration with solves of ``Delta`` just right of it (Krylov iterations to a
+    relative residual of ``1e-4`` on a large network) and the step from its speed
+    ``dlam/dtau``.  The crossing is accepted when no root is right of the axis at
+    ``tau* (1 - delta)``: the crossing root is polished there from its vectors and compared
+    with the rightmost collocation eigenvalues (the search's rightward check, without its
+    discs); the crossing root is right of the axis at ``tau* (1 + delta)`` by its speed.  If
+    a root is unstable at ``tau* (1 - delta)``, it crossed first and is tracked in turn; a
+    tracking that fails is replaced by a bisection of the bracket.  The answer is as reliable
+    as the search at the delays it visits (a root that the rightward check misses at
+    ``tau* (1 - delta)`` is not seen); ``certified`` is False.
 
     *Sweep.*  The candidate is the first crossing ``tau_0`` of :func:`crossing_delays` (exact
     up to the sweep resolution and the Brent tolerance, about ``1e-12``).  The root count in

@@ -171,3 +171,28 @@ def test_directed_ring_whose_roots_crowd_on_a_curve(n):
     got = ps.dominant_root(net, verify=False)
     cache_clear()
     assert abs(got.value - oracle[0]) <= 1e-10 * (1.0 + 1.0 + 10.0)
+
+
+def test_undirected_ring_whose_fallback_disc_took_the_lower_half_plane():
+    # every node of an undirected ring of 400 pinned, c = 10, tau = 0.5: no disc at the origin
+    # converged, and the disc placed at the rightmost estimate took its sign of Im, which was
+    # the lower one of the pair: every eigenvalue it found was a conjugate, dropped, and the
+    # search ended with "found 0 of the k = 2 roots" after 72 s.  Reference: the Lambert W
+    # roots of the modes lam + 2 + (10 - a) e^{-lam / 2} = 0, a = 2 cos(2 pi j / n): the
+    # alternating mode (simple) first, then j = n/2 -+ 1 (a double root).  1e-10 of the scale,
+    # as for the directed ring.
+    from scipy.special import lambertw
+
+    n = 400
+    net = ps.PinnedNetwork.from_graph(nx.cycle_graph(n), pinned=list(range(n)), c=10.0,
+                                      tau_r=0.5, tau_p=0.5)
+    exact = [2 * lambertw(-(10 - 2 * np.cos(2 * np.pi * j / n)) * np.e / 2) - 2 for j in (n // 2, n // 2 - 1)]
+    cache_clear()
+    got = ps.rightmost_roots(net, 4, verify=False)
+    cache_clear()
+    assert [r.multiplicity for r in got[::2]] == [1, 2]
+    for r, z in zip(got[::2], exact):
+        assert abs(r.value - z) <= 1e-10 * 12.0
+    dom = ps.dominant_root(net)      # certified (400 nodes)
+    cache_clear()
+    assert dom.certified and abs(dom.value - exact[0]) <= 1e-10 * 12.0

@@ -77,6 +77,45 @@ def test_iterative_reports_nonconvergence():
         it.phase_logabs()
 
 
+def test_residual_inverse_iteration_with_loose_solves(monkeypatch):
+    # The polish of a large network's root solves with Delta(sigma) to a relative residual of
+    # RII_SOLVE_RTOL (1e-4) instead of 1e-12, and goes on with the exact solves when that does
+    # not converge: the root is the one Newton's method with sparse LU finds (polished to
+    # rounding: 1e-12 of the scale), and both kinds of solve are seen when the loose ones
+    # are made too loose to converge (1e-1).  (Undirected: on the directed draw the iteration
+    # stalls at a backward error of 4.5e-12 with exact solves too, the root right to 2e-16.)
+    import pinsym.spectrum.polish as _polish_module
+
+    L = _er(600, 3.4, seed=3)
+    n = L.shape[0]
+    kit = _kit(L, np.arange(0, n, 3), tau_p=1.2)
+    ref = _polish_module._polish(kit, ps.dominant_root(kit, verify=False).value, None)
+    assert ref.converged
+    lam0 = ref.value + 1e-3 * (1 + 1j)
+    F = Iterative(kit.matrix(lam0 + 1e-3 * kit.scale()))
+    loose = F.loose(1e-4)
+    assert loose.rtol == 1e-4 and F.rtol == 1e-12 and loose.M is F.M
+    rtols = []
+    real = Iterative._solve
+
+    def spy(self, M, dinv, b):
+        rtols.append(self.rtol)
+        return real(self, M, dinv, b)
+
+    monkeypatch.setattr(Iterative, "_solve", spy)
+    v0 = np.random.default_rng(1).standard_normal(n) + 0j
+    v0 = F.solve(F.solve(v0))
+    rtols.clear()
+    got = _polish_module._polish_rii(kit, lam0, v0, F)
+    assert got.converged and abs(got.value - ref.value) <= 1e-12 * kit.scale()
+    assert set(rtols) == {_polish_module.RII_SOLVE_RTOL}
+    monkeypatch.setattr(_polish_module, "RII_SOLVE_RTOL", 1e-1)
+    rtols.clear()
+    got = _polish_module._polish_rii(kit, lam0, v0, F, maxit=8)
+    assert abs(got.value - ref.value) <= 1e-9 * kit.scale()
+    assert 1e-1 in rtols and (got.converged <= (1e-12 in rtols))
+
+
 @functools.lru_cache(maxsize=None)
 def _certified_reference(directed):
     """A 700-node E-R network (directed: its largest strong component) and its four rightmost

@@ -173,3 +173,104 @@ def test_window_of_instability_between_two_steps():
     march = delay_margin(net, verify=True)
     assert march.certified
     np.testing.assert_allclose(march.value, sweep.value, rtol=1e-9)
+
+
+@pytest.mark.parametrize("rii", [False, True])
+def test_rightmost_from_another_root_finds_the_dominant_one(monkeypatch, rii):
+    # rightmost_from (the rightward check from a known root, no disc) handed the fourth root
+    # of an unstable E-R network must return its dominant root, a complex pair right of it;
+    # reference: the certified dominant root (argument-principle count), 1e-10 of the scale
+    # (both are polished to rounding; the polish from the Ritz vector is another iteration).
+    # With ``rii`` the polish is residual inverse iteration, the path of large networks.
+    from pinsym.spectrum.search import rightmost_from
+
+    net = _er_net().replace(tau_p=1.4)
+    ref = ps.dominant_root(net, verify=True)
+    assert ref.certified and ref.value.real > 0 and ref.value.imag > 0
+    fourth = ps.rightmost_roots(net, 4, verify=False)[3].value
+    assert fourth.real < ref.value.real - 1e-3
+    if rii:
+        monkeypatch.setattr(_search, "_RII_MIN_N", 50)
+    kit = kit_of(net)
+    got = rightmost_from(kit, complex(fourth.real, abs(fourth.imag)))
+    assert abs(got - ref.value) <= 1e-10 * kit.scale()
+
+
+def test_margin_below_the_crossing_from_the_crossing_root(monkeypatch):
+    # Just below the crossing the march decides stability from the crossing root (its
+    # vectors, the rightward check) without a search: on the E-R network it is the only
+    # stability decision of the margin that is not a search, and the margin is the certified
+    # march's (1e-12, as in test_uncertified_margin_matches_the_certified_march).
+    import pinsym._march as _march
+
+    net = _er_net()
+    ref = delay_margin(net, verify=True)
+    lean, searches = [], []
+    real_rightmost, real_dominant = _march._Track.rightmost, _march.dominant_root
+
+    def spy_rightmost(self, tau, *a):
+        out = real_rightmost(self, tau, *a)
+        lean.append((tau, out))
+        return out
+
+    def spy_dominant(n, **kw):
+        searches.append(n.tau_p)
+        return real_dominant(n, **kw)
+
+    monkeypatch.setattr(_march._Track, "rightmost", spy_rightmost)
+    monkeypatch.setattr(_march, "dominant_root", spy_dominant)
+    cache_clear()
+    got = delay_margin(net, verify=False)
+    cache_clear()
+    assert abs(got.value - ref.value) <= 1e-12 * ref.value
+    assert len(lean) == 1 and lean[0][0] == got.bracket[0] and lean[0][1].real < 0
+    assert abs(lean[0][1].imag - got.omega) <= 1e-4 * got.omega
+    assert got.bracket[0] not in searches
+
+
+def test_a_root_unstable_below_the_crossing_is_tracked_in_turn():
+    # y' = -2 y(t - tau): branch k of W_k(-2 tau) / tau crosses at tau_k = (pi / 2 + 2 pi k) / 2.
+    # Handed the crossing of branch 1 (5 pi / 4), the march finds the principal branch
+    # unstable just below it (by the rightward check from the crossing root), tracks that one
+    # and returns pi / 4: 1e-14 as in test_track_single_node_to_pi_over_4.
+    import pinsym._march as _march
+    from pinsym._crossing import VERIFY_DELTA, zero_delay_bound
+
+    c = 2.0
+    net = PinnedNetwork([[0.0]], pinned=[0], c=c)
+    kit = kit_of(net)
+    lam1 = single_node(c, 4.0, branches=(1,))[0]
+    assert lam1.real > 0
+    x = track(kit, "tau_p", lam1, 4.0)
+    assert abs(x.tau - 5 * math.pi / 4) <= 1e-13
+    m = _march._Track(net, kit, "tau_p", zero_delay_bound(kit, "tau_p"), 100.0, VERIFY_DELTA, 80)
+    got = m.accept(x, 0.5)
+    assert abs(got.value - math.pi / 4) <= 1e-14 and abs(got.omega - c) <= 1e-14
+    assert got.certified is False
+
+
+def test_track_halves_a_step_after_which_the_root_does_not_polish(monkeypatch):
+    # A polish that stalls after a step (as in a crowd of roots far past the crossing: 10^5
+    # nodes, tau_p 1.244 -> 0.799) sends the tracking back to half the step; the crossing is
+    # the same (the single node's pi / 4, 1e-14).  The stall is injected at the first step.
+    import pinsym._crossing as _crossing
+
+    c = 2.0
+    kit = kit_of(PinnedNetwork([[0.0]], pinned=[0], c=c))
+    lam = single_node(c, 1.2, branches=(0,))[0]
+    real = _crossing.track_polish
+    seen = []
+
+    def stall_once(k, lam_, v, w, shift):
+        p = real(k, lam_, v, w, shift)
+        seen.append(k.tau_p)
+        if len(seen) == 2:
+            from dataclasses import replace
+            return replace(p, converged=False)
+        return p
+
+    monkeypatch.setattr(_crossing, "track_polish", stall_once)
+    x = track(kit, "tau_p", lam, 1.2, v=np.ones(1, dtype=complex))   # (a vector: the polish loop)
+    assert abs(x.tau - math.pi / 4) <= 1e-14
+    # the step after the stall goes half as far from the last polished delay
+    assert abs(seen[2] - 0.5 * (seen[0] + seen[1])) <= 1e-15 * seen[0]

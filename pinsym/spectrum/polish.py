@@ -139,7 +139,27 @@ def _polished(prob, lam, v, w, it, converged):
     return Polished(lam, prob.backward_error(lam, v), it, converged, v, err, w)
 
 
+#: Relative residual of the Krylov solves in residual inverse iteration (a large network's
+#: polish): each step corrects the residual ``Delta(mu) v``, so an error of the solve of
+#: ``rtol`` relative to that correction slows the linear convergence by about ``rtol``, and the
+#: root is judged on its exact backward error.  A delay margin's tracking at 10^4 nodes
+#: (Krylov path): the same iterations (26, 56, 18, 13, 8, 4) and crossing to the last digit
+#: with 1e-12, 1e-8, 1e-6 and 1e-4, in 8.5 s, 5.9 s, 5.0 s and 3.3 s.  If the iteration does
+#: not converge so, it goes on with the exact solves.
+RII_SOLVE_RTOL = 1e-4
+
+
 def _polish_rii(prob, lam, v, F, maxit=60, w=None):
+    """:func:`_rii` with loose Krylov solves (:data:`RII_SOLVE_RTOL`) when ``F`` is iterative,
+    continued with ``F``'s own when that does not converge."""
+    G = F.loose(RII_SOLVE_RTOL) if hasattr(F, "loose") else F
+    p = _rii(prob, lam, v, G, maxit, w)
+    if p.converged or G is F or not (np.isfinite(p.value) and np.all(np.isfinite(p.vector))):
+        return p
+    return _rii(prob, p.value, p.vector, F, maxit, p.left)
+
+
+def _rii(prob, lam, v, F, maxit=60, w=None):
     """Residual inverse iteration (Neumaier, SIAM J. Numer. Anal. 22 (1985) 914-923).
 
     ``F`` factorises a fixed matrix near ``Delta(lam)`` (the shift's); ``w`` starts the left

@@ -23,6 +23,7 @@ one network in steps that hand each other records:
 :func:`_cluster`                 polished roots merged, with multiplicities
 :func:`_cluster_eig`             eigenvalues merged (the delay-free case)
 :func:`_take`                    the first ``k`` roots, with the partner of a split pair
+:func:`rightmost_from`           the rightmost root from a known one, by the rightward check alone
 ===============================  ==================================================================
 """
 
@@ -43,7 +44,7 @@ from .collocation import Collocation
 from .polish import _RII_MIN_N, _polish, _polish_rii
 from .results import CertificateTooCostly, CertificateWarning, Root
 
-__all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N"]
+__all__ = ["_Search", "Exploration", "ArnoldiRun", "_ArnoldiRuns", "GEOMETRIC_MAX_N", "rightmost_from"]
 
 #: networks below this size get the uncertified search's extra discs if asked
 #: (:meth:`_Search._uncovered`; :data:`pinsym.spectrum.UNCERTIFIED_EXTRA_DISCS`)
@@ -332,10 +333,7 @@ class _Search:
         shifts = []
         for _ in range(3):
             alpha = min(r.value.real for r in out)
-            found = [r.value for r in state.roots]
-            new = [(complex(e), max(r, 1e-6 * self.scale)) for e, r in zip(lam, res)
-                   if e.imag >= -1e-9 * self.scale and e.real > alpha
-                   and all(abs(e - f) > max(r, 1e-6 * self.scale) for f in found)]
+            new = [(complex(lam[i]), r) for i, r in _unmatched(lam, res, [r.value for r in state.roots], alpha, self.scale)]
             new = [(e, r) for e, r in new if all(abs(e - s) > 2 * r for s in shifts)]
             if not new:
                 break
@@ -378,12 +376,15 @@ class _Search:
     def _rightward_shift(self, coll, k):
         """A shift ``1e-3`` of the scale right of the rightmost collocation eigenvalue's estimate
         (:meth:`_estimates`; not by its residual, which is coarse when ARPACK converged to
-        nothing), or None if there is none."""
+        nothing), with ``Im >= 0``, or None if there is none."""
         _run.stage("searching: no disc converged; the rightmost eigenvalues (Arnoldi on a Runge-Kutta step)")
         lam, _res = self._estimates(coll, k)
         if not lam.size:
             return None
-        return complex(lam[0]) + 1e-3 * self.scale
+        # in the upper half-plane, where the groups are taken: the first estimate can be the
+        # lower one of a pair (an undirected ring of 400 nodes, all pinned: its disc found only
+        # conjugates, and the search none of the roots)
+        return complex(lam[0].real, abs(lam[0].imag)) + 1e-3 * self.scale
 
     def _uncovered(self, out, discs, max_extra):
         """Shifts for up to ``max_extra`` more Arnoldi discs over the root box right of the last
@@ -579,6 +580,49 @@ class _Search:
         raise ConvergenceError(
             f"rightmost_roots: {counted} roots counted right of Re = {alpha:.6g}, {expected} found",
             {"alpha": alpha, "counted": counted, "found": expected})
+
+
+def _unmatched(lam, res, found, alpha, scale):
+    """The estimates ``lam`` (residuals ``res``) with ``Im >= 0``, right of ``alpha`` and none of
+    the roots ``found`` (farther from each than the residual, at least ``1e-6`` of the scale):
+    ``[(index, radius), ...]`` in the order of ``lam``."""
+    out = []
+    for i, (e, r) in enumerate(zip(lam, res)):
+        r = max(float(r), 1e-6 * scale)
+        if e.imag >= -1e-9 * scale and e.real > alpha and all(abs(e - f) > r for f in found):
+            out.append((i, r))
+    return out
+
+
+def rightmost_from(prob, lam, vector=None):
+    """Without certificate and without a disc: the rightmost root of ``prob`` when ``lam`` is a
+    root of it (polished; a delay margin's crossing root tracked to just below the crossing).
+
+    The rightward check of the search (:meth:`_Search._rightward`: the rightmost collocation
+    eigenvalues on :data:`RIGHTWARD_N` intervals, whatever their imaginary parts) alone: each
+    estimate right of ``lam`` that is not ``lam`` (farther than its residual; the collocation's
+    own error can exceed that) is polished from its Ritz vector, and the rightmost of ``lam``
+    and those roots is returned.  The search's first disc, at the origin, is left out: it
+    finds ``lam``, which is known.  Returns None when a polish fails or strays (the caller then
+    runs the full search)."""
+    s = _Search(prob)
+    scale = s.scale
+    check = Collocation(prob, RIGHTWARD_N)
+    values, V, res = s.runs.rightward(check, 4)
+    best = complex(lam)
+    for i, _r in _unmatched(values, res, [best], best.real, scale):
+        est = complex(values[i])
+        if prob.n >= _RII_MIN_N:
+            near = est + RII_RESHIFT * scale * max(1.0, abs(est) / scale)
+            r = _polish_rii(prob, est, V[:, i], prob.solver(near))
+        else:
+            r = _polish(prob, est, V[:, i])
+        if not r.converged or abs(r.value - est) > 1e-3 * scale * max(1.0, abs(r.value) / scale):
+            return None
+        value = complex(r.value.real, abs(r.value.imag))
+        if value.real > best.real and abs(value - best) > 1e-9 * scale * max(1.0, abs(best) / scale):
+            best = value
+    return best
 
 
 def _gap_alpha(out, roots, scale, below=(), tight=None):
