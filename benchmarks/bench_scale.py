@@ -17,7 +17,7 @@ are its own:
 * ``delay_margin``: the first crossing in ``tau_p`` (default method; certified up to
   ``VERIFY_MAX_N`` nodes, the march without certificate above);
 * ``sweep``: the dominant root's real part at 20 values of ``tau_p`` in ``[0.05, 1]``
-  (``pinsym.parallel.map_tasks``, default executor), search alone;
+  (a loop of ``dominant_root(..., verify=False)``), search alone;
 * ``simulate``: ``pinsym.simulate(net, t_end=100)``.
 
 The table gives seconds (the build of the network apart), peak memory, and what is certified;

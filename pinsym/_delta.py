@@ -54,7 +54,8 @@ import scipy.sparse.linalg as spla
 from . import _run
 from .errors import ConvergenceError
 
-__all__ = ["CharacteristicMatrix", "LU", "Iterative", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY", "ITERATIVE_MIN_N"]
+__all__ = ["CharacteristicMatrix", "LU", "Iterative", "SPARSE_MIN_N", "SPARSE_MAX_DENSITY", "ITERATIVE_MIN_N",
+           "ITERATIVE_MIN_DEGREE"]
 
 #: dense networks at least this large and at most this dense are factorised as sparse
 SPARSE_MIN_N = 40
@@ -154,6 +155,14 @@ class LU:
 #: after 10 min), while Jacobi-preconditioned CG reaches 1e-12 in 62-67 steps (9 ms at 10^4, 30 ms at
 #: 3 10^4).  The argument-principle count still needs determinants, i.e. LUs.
 ITERATIVE_MIN_N = 15000
+#: ... and so do sparse networks of more than SPARSE_FILL_MAX_N nodes with at least this many
+#: links per node (nonzeros of A per row): their LU fills like a dense block already (E-R of
+#: mean degree 10 at n <= 3000: 0.30-0.72 of n^2; at n = 5000 0.26), and SuperLU on it is
+#: slower than the whole Krylov search: E-R, 30 % pinned, n = 5000, the search's dominant root
+#: with mean degree 10 in 7.5 s against 21.6 s by LU (the same root to 1e-16), with mean
+#: degree 30 in 24.7 s against no answer in 10 min.  Mean degree 3.4 (fill 0.03-0.08) and
+#: grids keep the LU and their counts.
+ITERATIVE_MIN_DEGREE = 8.0
 
 
 class Iterative:
@@ -490,8 +499,17 @@ class CharacteristicMatrix:
     @property
     def iterative(self):
         """Whether the search solves with ``Delta`` by :class:`Iterative` (sparse, at least
-        :data:`ITERATIVE_MIN_N` nodes)."""
-        return self.sparse and self.n >= ITERATIVE_MIN_N
+        :data:`ITERATIVE_MIN_N` nodes, or more than :data:`SPARSE_FILL_MAX_N` with at least
+        :data:`ITERATIVE_MIN_DEGREE` links per node)."""
+        if not self.sparse:
+            return False
+        return self.n >= ITERATIVE_MIN_N or (self.n > SPARSE_FILL_MAX_N and self.degree >= ITERATIVE_MIN_DEGREE)
+
+    @property
+    def degree(self):
+        """Mean number of links per node (nonzeros of ``A`` per row)."""
+        A = self.A
+        return (A.nnz if sp.issparse(A) else np.count_nonzero(A)) / max(self.n, 1)
 
     def solver(self, lam, er=None, ep=None):
         """What solves with ``Delta(lam)`` away from a root (the search's shifts): :meth:`factor`,

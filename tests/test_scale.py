@@ -238,3 +238,29 @@ def test_delay_margin_of_a_network_too_large_to_count_says_so_at_once(monkeypatc
     with pytest.raises(CertificateTooCostly, match="ITERATIVE_MIN_N"):
         ps.delay_margin(net)
     cache_clear()
+
+
+def test_dense_fill_networks_solve_by_krylov_iterations(monkeypatch):
+    # Above SPARSE_FILL_MAX_N nodes a network with ITERATIVE_MIN_DEGREE links per node or more
+    # solves by Krylov iterations (its LU fills like a dense block: at 5000 nodes and mean
+    # degree 30 SuperLU gave no answer in 10 min).  Made small by lowering SPARSE_FILL_MAX_N:
+    # an E-R network of 400 nodes and mean degree 12 is searched by Krylov solves, and its
+    # dominant root is the certified one of the default (dense LU) path to 1e-12 of the scale;
+    # the count is refused at once, naming the degree.
+    L = _er(400, 12.0, seed=2)
+    n = L.shape[0]
+    net = ps.PinnedNetwork(L, pinned=list(range(0, n, 3)), c=2.0, tau_r=0.1, tau_p=1.5)
+    cache_clear()
+    ref = ps.dominant_root(net, verify=True)
+    cache_clear()
+    assert ref.certified
+    assert not _delta.CharacteristicMatrix.from_network(net).iterative
+    monkeypatch.setattr(_delta, "SPARSE_FILL_MAX_N", 200)
+    kit = _delta.CharacteristicMatrix.from_network(net)
+    assert kit.sparse and kit.iterative and kit.degree >= _delta.ITERATIVE_MIN_DEGREE
+    assert isinstance(kit.solver(0.1), Iterative)
+    got = ps.dominant_root(kit, verify=False)
+    cache_clear()
+    assert abs(got.value - ref.value) <= 1e-12 * kit.scale()
+    with pytest.raises(CertificateTooCostly, match="ITERATIVE_MIN_DEGREE = 8 links per node or more; this network: 1"):
+        ps.count_roots_right_of(kit, 0.0)

@@ -106,10 +106,12 @@ class Certificate:
             return CertificateTooCostly(
                 f"count_roots_right_of: n = {prob.n} nodes: the count needs a sparse LU of Delta at "
                 f"every contour sample, and from pinsym._delta.ITERATIVE_MIN_N = {_delta.ITERATIVE_MIN_N} nodes "
-                f"on one LU alone can take minutes (a random graph of 3e4 nodes: 41 s, of 1e5: "
-                f"unfinished after 10 min); the search's roots are not certified at this size.  Raise "
-                f"pinsym._delta.ITERATIVE_MIN_N to walk the contour anyway",
-                {"n": prob.n, "ITERATIVE_MIN_N": _delta.ITERATIVE_MIN_N})
+                f"on (from {_delta.SPARSE_FILL_MAX_N} with pinsym._delta.ITERATIVE_MIN_DEGREE = "
+                f"{_delta.ITERATIVE_MIN_DEGREE:g} links per node or more; this network: {prob.degree:.3g}) "
+                f"one LU alone can take minutes (a random graph of 3e4 nodes: 41 s, of 1e5: "
+                f"unfinished after 10 min; of 5000 nodes and mean degree 10: 50 s); the search's "
+                f"roots are not certified at this size.  Raise those limits to walk the contour anyway",
+                {"n": prob.n, "ITERATIVE_MIN_N": _delta.ITERATIVE_MIN_N, "degree": prob.degree})
         return None
 
     def count(self, alpha, *, known=(), max_points=50000, normaliser="auto", max_seconds=None):
