@@ -273,7 +273,7 @@ class _Track(_March):
             p = track_polish(k, lam, v, w, TRACK_SHIFT * k.scale())
             if not (p.converged and np.isfinite(p.value)):
                 return None
-            return rightmost_from(k, complex(p.value.real, abs(p.value.imag)), p.vector)
+            return rightmost_from(k, complex(p.value.real, abs(p.value.imag)))
 
     def run(self, start, given=False):
         lo = 0.0

@@ -528,8 +528,7 @@ class _Search:
                     # pair, 0.16 from the fourth and 0.77 from the shift): again with a
                     # factorisation next to the estimate, whose rate is that distance over
                     # the gap to the next root
-                    near = est + RII_RESHIFT * self.scale * max(1.0, abs(est) / self.scale)
-                    r = _polish_rii(p, est, g.vector, p.solver(near))
+                    r = _polish_near(p, est, g.vector, self.scale)
             else:
                 r = _polish(p, est, g.vector)
             lam = r.value
@@ -594,7 +593,15 @@ def _unmatched(lam, res, found, alpha, scale):
     return out
 
 
-def rightmost_from(prob, lam, vector=None):
+def _polish_near(prob, est, vector, scale):
+    """Residual inverse iteration from ``est`` with a factorisation (or Krylov solver)
+    :data:`RII_RESHIFT` of the scale right of it: a large network's polish away from the
+    Arnoldi shifts."""
+    near = est + RII_RESHIFT * scale * max(1.0, abs(est) / scale)
+    return _polish_rii(prob, est, vector, prob.solver(near))
+
+
+def rightmost_from(prob, lam):
     """Without certificate and without a disc: the rightmost root of ``prob`` when ``lam`` is a
     root of it (polished; a delay margin's crossing root tracked to just below the crossing).
 
@@ -612,11 +619,7 @@ def rightmost_from(prob, lam, vector=None):
     best = complex(lam)
     for i, _r in _unmatched(values, res, [best], best.real, scale):
         est = complex(values[i])
-        if prob.n >= _RII_MIN_N:
-            near = est + RII_RESHIFT * scale * max(1.0, abs(est) / scale)
-            r = _polish_rii(prob, est, V[:, i], prob.solver(near))
-        else:
-            r = _polish(prob, est, V[:, i])
+        r = _polish_near(prob, est, V[:, i], scale) if prob.n >= _RII_MIN_N else _polish(prob, est, V[:, i])
         if not r.converged or abs(r.value - est) > 1e-3 * scale * max(1.0, abs(r.value) / scale):
             return None
         value = complex(r.value.real, abs(r.value.imag))
