@@ -62,6 +62,11 @@ BATCH_MAX_N = 128
 #: networks gained nothing measurable (0.9-1.1 times)
 SAMPLE_THREADS_MIN_N = 800
 
+#: power steps of the factorised sampler's estimate of the spectral radius of ``Y``
+#: (:func:`_sampler`): a root much nearer than the others dominates after one or two steps; when
+#: none is, the estimate is of the size of the nearest poles' ``1 / distance`` either way
+POWER_STEPS = 2
+
 #: networks of at most this many nodes prefer the batched generic count to the low-rank one
 LOWRANK_MIN_N = 48
 
@@ -236,9 +241,13 @@ def _count_box(prob, alpha):
 
 
 def _batched_sampler(prob, alpha, norm, defl, hmax, hmin, chunk=256):
-    """:func:`_sampler` for small networks (``n <= BATCH_MAX_N``): the same phase and step at a
-    whole array of points, from stacked ``Delta`` matrices (``slogdet`` and ``solve`` broadcast
-    over the points, in chunks of ``chunk``)."""
+    """:func:`_sampler` for small networks (``n <= BATCH_MAX_N``): the same phase at a whole array
+    of points, from stacked ``Delta`` matrices (``slogdet`` and ``solve`` broadcast over the
+    points, in chunks of ``chunk``).  The step is the more cautious one of Hutchinson estimates,
+    ``(pi/6) / (|tr Y| + ||Y||_F + g)`` from four Rademacher probes (``E z^H Y z = tr Y``,
+    ``E ||Y z||^2 = ||Y||_F^2``), which sums the poles of all the roots around: these samples
+    cost microseconds, and numpy's stacked ``solve`` keeps no factorisation for the power
+    steps of :func:`_sampler`."""
     rng = np.random.default_rng(99)
     probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
     A = prob.A_dense().astype(complex)
@@ -283,12 +292,22 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
     """``evaluate(z)`` for :func:`_winding`: phase of ``f = det Delta / (N prod (lam - r_j))`` and
     a safe step at each point, one factorisation of ``Delta`` per point.
 
-    Step control: ``f'/f = tr Y`` with ``Y = Delta^{-1} Delta' - N^{-1} N' - sum_j P_j / (lam - r_j)``,
-    and the phase of ``f`` moves along the contour at ``|Im tr Y|``.  Hutchinson estimates of
-    ``|tr Y|`` and ``||Y||_F`` from four Rademacher probes (``E z^H Y z = tr Y``,
-    ``E ||Y z||^2 = ||Y||_F^2``); their sum bounds the phase speed both when an unknown root is
-    near (``||Y||_F ~ 1/distance``) and when many far ones add up (``|tr Y|``).  The step is kept
-    below ``(pi/6) / speed``."""
+    Step control: ``f'/f = tr Y`` with ``Y = Delta^{-1} Delta' - N^{-1} N' - sum_j P_j / (lam - r_j)``;
+    near a root ``r`` that neither ``N`` nor the known roots account for, ``Y`` has an
+    eigenvalue of about ``1 / (lam - r)``.  The step is kept below ``(pi/6) / (2 rho + g)``, with
+    ``rho`` the spectral radius of ``Y`` estimated by :data:`POWER_STEPS` steps of the power
+    method on four Rademacher probes (solves with the factorisation at hand, ``O(n^2)`` each
+    against the ``O(n^3)`` factorisation) and ``g`` the normaliser's own guard: no sample step
+    reaches a quarter of the way to such a root, so two of them cannot hide between two samples.
+    It is also kept below ``(pi/2) / t``, ``t`` the probes' estimate of ``|tr Y|`` (the phase
+    speed) less two standard errors of their mean: the phase speed of many roots together where
+    the probes agree on it.  The rest is left to the walk, which bisects every interval whose
+    phase moves by more than pi/4, or by more than pi/4 at the speed of a neighbouring interval
+    (:func:`~pinsym.spectrum.winding._refine_edge`).  (The bound used before, Hutchinson
+    estimates of ``|tr Y| + ||Y||_F`` with no allowance for their noise, sums the poles of every
+    root around: on an E-R network of 1000 nodes and mean degree 10 it asked for steps of
+    0.03-0.2 along a counting line where the phase moved at 1-3 rad per unit, 336 samples; this
+    control takes 92, and the same count.)"""
     rng = np.random.default_rng(99)
     probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
 
@@ -300,13 +319,21 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
                 f"count_roots_right_of: a characteristic root lies on the contour at lam = {lam:.6g} "
                 f"(alpha = {alpha!r}); choose another alpha", {"alpha": alpha, "lam": lam})
         ph, _ = F.phase_logabs(prob.parity_cache)
-        nph, nprobe, ndlog = norm(lam, probes, F)
+        nph, nop, ndlog = norm.at(lam, F)
+
+        def Y(Z):
+            return F.solve(prob.d_lam(lam, Z)) - nop(Z) - defl.principal(lam, Z)
+
         with np.errstate(over="ignore", invalid="ignore"):  # huge near a root: a tiny step
-            Ym = F.solve(prob.d_lam(lam, probes)) - nprobe - defl.principal(lam, probes)
-            fro = np.sqrt(np.mean(np.sum(np.abs(Ym) ** 2, axis=0)))
-            tr = abs(np.mean(np.sum(probes.conj() * Ym, axis=0)) - ndlog)
-        speed = fro + tr if np.isfinite(fro) else np.inf
-        speed += norm.speed(lam, hmin)
+            YZ = Y(probes)
+            rho = _spectral_radius(Y, YZ)
+            # the trace, where the probes agree on it: what is left of it after two standard
+            # errors of their mean (the off-diagonal of Y makes each probe's z^H Y z noisy)
+            t = np.sum(probes.conj() * YZ, axis=0) - ndlog
+            tr = max(0.0, abs(np.mean(t)) - 2.0 * np.std(t, ddof=1) / np.sqrt(t.size))
+        # no step reaches half-way to a root unaccounted for, nor lets the probes' trace move
+        # the phase by more than pi/2 (the walk then bisects what moves by more than pi/4)
+        speed = max(2.0 * rho + norm.speed(lam, hmin), tr / 3.0) if np.isfinite(tr) else np.inf
         h = (np.pi / 6) / speed if speed > 0 else hmax
         return ph - nph - defl.phase(complex(lam)), float(np.clip(h, hmin, hmax))
 
@@ -321,6 +348,22 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
 
     evaluate.lanes = lanes
     return evaluate
+
+
+def _spectral_radius(Y, Z, steps=None):
+    """An estimate of the spectral radius of the operator ``Y`` (on blocks of columns): the
+    largest column growth after ``steps`` (default :data:`POWER_STEPS`) power steps from the
+    columns of ``Z`` (images under ``Y`` already); ``inf`` if a product is not finite."""
+    rho = 0.0
+    for _ in range(POWER_STEPS if steps is None else steps):
+        norms = np.linalg.norm(Z, axis=0)
+        if not np.all(np.isfinite(norms)):
+            return np.inf
+        if not np.any(norms > 0):
+            return 0.0
+        Z = Y(Z / np.where(norms > 0, norms, 1.0))
+        rho = float(np.max(np.linalg.norm(Z, axis=0)))
+    return rho if np.isfinite(rho) else np.inf
 
 
 def _sample_lanes(prob):

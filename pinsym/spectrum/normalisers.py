@@ -73,10 +73,15 @@ class _DiagonalNormaliser:
 
     def __call__(self, lam, probes, F):
         """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
+        ph, op, dlog = self.at(lam, F)
+        return ph, op(probes), dlog
+
+    def at(self, lam, F):
+        """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
         p = self.prob
         d0 = p.delta0(lam, self.beta)
         ratio = (1.0 - p.c * p.tau_p * p.d * np.exp(-lam * p.tau_p)) / d0
-        return np.angle(d0).sum(), ratio[:, None] * probes, 0.0
+        return np.angle(d0).sum(), lambda Z: ratio[:, None] * Z, 0.0
 
     def batch(self, z, probes):
         """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
@@ -129,7 +134,7 @@ class _DelayFreeNormaliser:
         self.zero_count = _inside(-ev - self.beta, box)
         self.prob = prob
         self._ev = ev
-        self._qp_for = self._qp_val = None
+        self._qp_kept = None
         self._M = L + self.beta * np.eye(prob.n)
         if prob.sparse:
             self._M = sp.csc_matrix(self._M)
@@ -137,23 +142,28 @@ class _DelayFreeNormaliser:
     def __call__(self, lam, probes, F):
         """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
         if self._Q is not None:
+            _qt(self, probes, keep=True)
+        ph, op, dlog = self.at(lam, F)
+        return ph, op(probes), dlog
+
+    def at(self, lam, F):
+        """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
+        if self._Q is not None:
             d = lam + self.beta + self._ev
             if np.any(d == 0):
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": lam})
-            return np.angle(d).sum(), _times(self._Q, self._qp(probes) / d[:, None]), 0.0
+            return np.angle(d).sum(), lambda Z: _times(self._Q, _qt(self, Z) / d[:, None]), 0.0
         M = self._M + lam * (sp.identity(self.prob.n, format="csc") if sp.issparse(self._M) else np.eye(self.prob.n))
         G = LU(M)
         if G.singular:
             raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the contour",
                                    {"lam": lam})
-        return G.phase_logabs()[0], G.solve(probes), 0.0
+        return G.phase_logabs()[0], G.solve, 0.0
 
     def _qp(self, probes):
         """``Q^T probes``, computed once for the sampler's fixed probe block."""
-        if self._qp_for is not probes:
-            self._qp_for, self._qp_val = probes, self._Q.T @ probes
-        return self._qp_val
+        return _qt(self, probes, keep=True)
 
     def batch(self, z, probes):
         """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
@@ -180,6 +190,18 @@ class _DelayFreeNormaliser:
     def speed_many(self, z, hmin):
         """:meth:`speed` at the points ``z`` at once."""
         return np.zeros(len(z))
+
+
+def _qt(norm, Z, keep=False):
+    """``Q^T Z`` of a normaliser with modes ``Q``; with ``keep``, computed once for the sampler's
+    fixed probe block (kept as one ``(block, product)`` pair: contour samples run in threads)."""
+    kept = norm._qp_kept
+    if kept is not None and kept[0] is Z:
+        return kept[1]
+    val = _times(norm._Q.T, Z)  # (not Q^T @ Z: numpy would copy Q to complex on every product)
+    if keep:
+        norm._qp_kept = (Z, val)
+    return val
 
 
 def _normaliser_zeros(prob, alpha_low, beta, im_max=np.inf):
@@ -271,7 +293,7 @@ class _ModalNormaliser:
                                    {"alpha": alpha})
         self.zero_count = int(counts.sum())
         self._b = self.kappa + self.beta
-        self._qp_for = self._qp_val = None
+        self._qp_kept = None
         self._second_order(Q, floor, SECOND_ORDER_DISTANCE * scale)
 
     def _second_order(self, Q, floor, far):
@@ -336,18 +358,23 @@ class _ModalNormaliser:
         return nk, dk
 
     def _qp(self, probes):
-        if self._qp_for is not probes:
-            self._qp_for, self._qp_val = probes, self._Q.T @ probes
-        return self._qp_val
+        return _qt(self, probes, keep=True)
 
     def __call__(self, lam, probes, F):
         """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
+        _qt(self, probes, keep=True)
+        ph, op, dlog = self.at(lam, F)
+        return ph, op(probes), dlog
+
+    def at(self, lam, F):
+        """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
         nk, dk = self._values(lam)
         if np.any(nk == 0):
             raise ConvergenceError("count_roots_right_of: the modal normaliser is singular on the contour",
                                    {"lam": lam})
         g, dg = self._g(lam, nk, dk)
-        return np.angle(nk).sum() + np.imag(g), _times(self._Q, self._qp(probes) * (dk / nk)[:, None]), dg
+        ratio = (dk / nk)[:, None]
+        return np.angle(nk).sum() + np.imag(g), lambda Z: _times(self._Q, _qt(self, Z) * ratio), dg
 
     def batch(self, z, probes):
         """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""

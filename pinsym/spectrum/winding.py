@@ -39,7 +39,7 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None
     The upper half of the boundary, ``X -> X + iY -> alpha + iY -> alpha``, is sampled on a
     uniform grid of steps <= ``hmax``, then refined until on every interval the step is
     within reach from either end (the smaller end step, at most tripled) and the phase moves
-    by less than pi/4: with ``batch``, in rounds that evaluate all their new points in one
+    by less than pi/4, also at the speed of either neighbouring interval: with ``batch``, in rounds that evaluate all their new points in one
     call (cheap vectorised samples); otherwise one point at a time, each placed with the
     latest step information (samples that cost a factorisation each; an ``evaluate`` with the
     attribute ``lanes = L > 1`` takes one new point in each of up to ``L`` unsafe intervals per
@@ -154,7 +154,16 @@ def _refine_edge(evaluate, edge, alpha, hmin, npts, max_points, batch):
         # a factor 3 across it (the phase speed varies on a shorter scale than the step)
         reach = np.minimum(np.maximum(hs[:-1], hs[1:]), 3.0 * np.minimum(hs[:-1], hs[1:]))
         far = dt > reach + 1e-12 * length
-        bad = far | (np.abs(dphi) > np.pi / 4)
+        # nor where the phase would move by more than pi/4 at a neighbouring interval's speed: a
+        # phase that winds a whole turn between two samples shows as no change there, but the
+        # speed of the many roots together varies on a longer scale than a step
+        with np.errstate(divide="ignore", invalid="ignore"):
+            speed = np.abs(dphi) / dt
+        nb = np.zeros_like(speed)
+        if speed.size > 1:
+            nb[1:] = speed[:-1]
+            nb[:-1] = np.maximum(nb[:-1], speed[1:])
+        bad = far | (np.abs(dphi) > np.pi / 4) | (dt * nb > np.pi / 4)
         if not bad.any():
             return float(dphi.sum()), npts
         stuck = bad & (dt <= hmin)
