@@ -48,7 +48,7 @@ def _build_parser():
                    help="budget of each computation; when it runs out the verdict says it is not certified")
     a.add_argument("--certify", action="store_true",
                    help="certify the verdict whatever it costs (by default a count predicted to take more "
-                        "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 60 s is not run, and the verdict says so)")
+                        "than pinsym.spectrum.CERTIFY_MAX_SECONDS = 30 s is not run, and the verdict says so)")
     a.add_argument("--suggest-pins", type=int, default=None, metavar="M",
                    help="instead of the roots: choose M pinned nodes (greedy on the exact objective; the nodes of "
                         "--pinned, if given, are kept and count in M), with the objective after each step and "

@@ -162,6 +162,34 @@ def test_search_with_krylov_solves_matches_the_certified_search(monkeypatch, dir
         assert abs(a.value - b.value) <= 1e-12 * scale
 
 
+@pytest.mark.parametrize("directed", [False, True])
+def test_krylov_search_leaves_the_roots_below_the_kth_unpolished(monkeypatch, directed):
+    # No count can run with Krylov solves, so the estimates left of the k-th root (which only
+    # place a counting line) are kept as estimates: at 5000 nodes and mean degree 30 seven of
+    # them, in a crowd of the spectrum's bulk, took 73 of the search's 77 s to fail to polish.
+    L, net, ref = _certified_reference(directed)
+    monkeypatch.setattr(_delta, "ITERATIVE_MIN_N", 100)
+    monkeypatch.setattr(_search, "_RII_MIN_N", 100)
+    monkeypatch.setattr(_search, "EXTRA_DISCS_MAX_N", 100)
+    polished = []
+    for name in ("_polish_rii", "_polish_near"):
+        real = getattr(_search, name)
+
+        def spy(prob, est, *a, _real=real, **kw):
+            polished.append(complex(est))
+            return _real(prob, est, *a, **kw)
+
+        monkeypatch.setattr(_search, name, spy)
+    kit = CharacteristicMatrix.from_network(net)
+    assert kit.iterative and not _search._Search(kit).polish_below
+    got = ps.dominant_root(kit, verify=False)
+    cache_clear()
+    scale = kit.scale()
+    assert abs(got.value - ref[0].value) <= 1e-12 * scale  # the certified dominant root
+    # (the rightward check polishes estimates right of the root found, none left of it)
+    assert polished and all(e.real >= got.value.real - 1e-5 * scale for e in polished)
+
+
 def test_dominant_root_of_a_large_torus_matches_lambert_w():
     # 128 x 128 periodic grid (16 384 nodes, above ITERATIVE_MIN_N: the default path), every
     # node pinned, tau_r = tau_p: the rightmost root over the modes in closed form.  The polish

@@ -190,10 +190,13 @@ UNCERTIFIED_EXTRA_DISCS = 0
 #: than this many seconds is not walked: ``rightmost_roots`` and ``dominant_root`` return their
 #: roots uncertified with a :class:`CertificateWarning`, ``is_stable`` raises
 #: :class:`CertificateTooCostly`, each within the seconds of the contour's first grid of about
-#: 30 samples; ``verify=True`` certifies whatever it costs.  The prediction is twice the
-#: a-priori number of samples at the grid's time per sample (the walk takes 1.7-2.1 times the
-#: a-priori number on E-R networks, stars and grids).  Read at each call.
-CERTIFY_MAX_SECONDS = 60.0
+#: 30 samples; ``verify=True`` certifies whatever it costs.  The prediction is
+#: :data:`pinsym.spectrum.winding.WALK_PER_ESTIMATE` times the a-priori number of samples at
+#: the grid's time per sample.  Thirty seconds (sixty before the contour's steps were made
+#: longer): with the search, a default call on a network of up to 5000 nodes then answers
+#: within about half a minute, certified or saying why not (E-R, n = 2000, mean degree 10: a
+#: 66 s contour, now declined after its first grid).  Read at each call.
+CERTIFY_MAX_SECONDS = 30.0
 
 #: the most digits :func:`refine` accepts (checked before any work)
 REFINE_MAX_DPS = 10_000

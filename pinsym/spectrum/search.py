@@ -231,8 +231,14 @@ class _Search:
         self.certificate = Certificate(prob)
         self.runs = _ArnoldiRuns(prob)
         # the generic certificate divides the polished roots out of the count (fewer samples),
-        # so it wants the roots next to the counting line polished; the low-rank one does not
-        self.polish_below = not self.certificate.lowrank_applies
+        # so it wants the roots next to the counting line polished; the low-rank one does not,
+        # nor does a network too large for any count (Krylov solves), where the roots below
+        # the k-th would only be polished to be left unused -- and in the bulk of the
+        # spectrum they polish slowly or not at all (E-R, n = 5000, mean degree 30: a root
+        # at -0.0425 isolated, then seven estimates in a crowd near -4.6, each given 60
+        # residual inverse iterations, twice, with solves next to the crowd: 73 of the
+        # search's 77 s)
+        self.polish_below = not self.certificate.lowrank_applies and self.certificate.refusal() is None
 
     def rightmost(self, k, verify=True, extra_discs=0, scope="all", certify_seconds=None):
         """The ``k`` rightmost roots (see :func:`pinsym.spectrum.rightmost_roots`).

@@ -29,7 +29,12 @@ import numpy as np
 from ..errors import ConvergenceError
 from .results import CertificateTooCostly
 
-__all__ = ["_winding", "_inside", "_wrap"]
+__all__ = ["_winding", "_inside", "_wrap", "WALK_PER_ESTIMATE"]
+
+#: how many samples a walk takes per a-priori sample (:func:`_winding`'s cost prediction):
+#: 1.8-3.5 measured on E-R networks of 400-2000 nodes of mean degree 3.4-30 and a grid (more on
+#: the larger ones, where the phase moves more between the grid's steps)
+WALK_PER_ESTIMATE = 3.5
 
 
 def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None):
@@ -48,9 +53,9 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None
     uniform grid also gives the a-priori cost: far to the left of the roots the box grows like
     ``e^{-alpha tau}`` and the phase winds with every unit of height, so a certificate can be
     out of reach; :class:`CertificateTooCostly` says so at once.  With ``max_seconds``, so
-    does a walk predicted to take longer: twice the a-priori number of samples (the walk takes
-    1.7-2.1 times it on E-R networks, stars and grids) at the time per sample so far, checked
-    after each edge's grid, the left edge's first.  Returns ``(winding, samples)``."""
+    does a walk predicted to take longer: :data:`WALK_PER_ESTIMATE` times the a-priori number
+    of samples at the time per sample so far, checked after each edge's grid, the left edge's
+    first.  Returns ``(winding, samples)``."""
     import time
 
     alpha = box[0]
@@ -58,17 +63,17 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None
     t0 = time.perf_counter()
 
     def check(estimate, done):
-        """Stop at once if the walk is predicted to take longer than ``max_seconds``: twice the
-        a-priori samples so far at the time per sample so far (after the left edge's grid, a
-        factorisation can take a second at n = 5000)."""
+        """Stop at once if the walk is predicted to take longer than ``max_seconds``:
+        :data:`WALK_PER_ESTIMATE` times the a-priori samples so far at the time per sample so far
+        (after the left edge's grid, a factorisation can take a second at n = 5000)."""
         if max_seconds is None:
             return
         per = (time.perf_counter() - t0) / max(done, 1)
-        predicted = 2.0 * max(estimate, done) * per
+        predicted = WALK_PER_ESTIMATE * max(estimate, done) * per
         if predicted > max_seconds:
             raise CertificateTooCostly(
-                f"count_roots_right_of: the contour for alpha = {alpha:.6g} would take at least {predicted:.3g} s "
-                f"({per:.3g} s per sample, at least {2 * max(estimate, done):.3g} samples; box [{alpha:.3g}, "
+                f"count_roots_right_of: the contour for alpha = {alpha:.6g} would take about {predicted:.3g} s "
+                f"({per:.3g} s per sample, about {WALK_PER_ESTIMATE * max(estimate, done):.3g} samples; box [{alpha:.3g}, "
                 f"{Xb:.3g}] x [-{Yb:.3g}, {Yb:.3g}]), more than the {max_seconds:g} s of "
                 f"pinsym.spectrum.CERTIFY_MAX_SECONDS: verify=True certifies whatever it costs",
                 {"alpha": alpha, "predicted_seconds": predicted, "seconds_per_sample": per, "estimate": estimate})
