@@ -350,12 +350,12 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
     return evaluate
 
 
-def _spectral_radius(Y, Z, steps=None):
+def _spectral_radius(Y, Z):
     """An estimate of the spectral radius of the operator ``Y`` (on blocks of columns): the
-    largest column growth after ``steps`` (default :data:`POWER_STEPS`) power steps from the
-    columns of ``Z`` (images under ``Y`` already); ``inf`` if a product is not finite."""
+    largest column growth after :data:`POWER_STEPS` power steps from the columns of ``Z``
+    (images under ``Y`` already); ``inf`` if a product is not finite."""
     rho = 0.0
-    for _ in range(POWER_STEPS if steps is None else steps):
+    for _ in range(POWER_STEPS):
         norms = np.linalg.norm(Z, axis=0)
         if not np.all(np.isfinite(norms)):
             return np.inf

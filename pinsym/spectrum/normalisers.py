@@ -3,8 +3,9 @@
 Private module of :mod:`pinsym.spectrum`.  The argument principle counts the zeros of
 ``f = det Delta / N`` inside the contour and adds the known zeros of ``N``; a good ``N`` cancels
 most of the phase of ``det Delta``, so that ``f`` varies slowly and the contour needs few
-samples.  Each normaliser is called at a contour point with the Rademacher probes of the step
-control and returns its phase and its logarithmic derivative applied to the probes.
+samples.  Each normaliser's ``at(lam, F)`` gives its phase at a contour point and its
+logarithmic derivative ``N^{-1} N'`` as an operator on blocks of columns (the step control's
+probes and power steps); ``batch(z, probes)`` the same at many points for the stacked samples.
 
 ================================  =================================================================
 :class:`_DiagonalNormaliser`      ``prod_i (lam + L_ii + beta + c d_i e^{-lam tau_p})``: the
@@ -71,11 +72,6 @@ class _DiagonalNormaliser:
         self.zeros, self.mult = (np.unique(zs, return_counts=True) if zs.size else (zs, np.zeros(0)))
         self.prob = prob
 
-    def __call__(self, lam, probes, F):
-        """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
-        ph, op, dlog = self.at(lam, F)
-        return ph, op(probes), dlog
-
     def at(self, lam, F):
         """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
         p = self.prob
@@ -84,7 +80,7 @@ class _DiagonalNormaliser:
         return np.angle(d0).sum(), lambda Z: ratio[:, None] * Z, 0.0
 
     def batch(self, z, probes):
-        """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
+        """:meth:`at` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
         p = self.prob
         z = np.asarray(z, dtype=complex)[:, None]
         ep = np.exp(-z * p.tau_p)
@@ -139,13 +135,6 @@ class _DelayFreeNormaliser:
         if prob.sparse:
             self._M = sp.csc_matrix(self._M)
 
-    def __call__(self, lam, probes, F):
-        """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
-        if self._Q is not None:
-            _qt(self, probes, keep=True)
-        ph, op, dlog = self.at(lam, F)
-        return ph, op(probes), dlog
-
     def at(self, lam, F):
         """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
         if self._Q is not None:
@@ -161,19 +150,15 @@ class _DelayFreeNormaliser:
                                    {"lam": lam})
         return G.phase_logabs()[0], G.solve, 0.0
 
-    def _qp(self, probes):
-        """``Q^T probes``, computed once for the sampler's fixed probe block."""
-        return _qt(self, probes, keep=True)
-
     def batch(self, z, probes):
-        """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
+        """:meth:`at` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
         z = np.asarray(z, dtype=complex)
         if self._Q is not None:
             d = z[:, None] + self.beta + self._ev[None, :]
             if np.any(d == 0):
                 raise ConvergenceError("count_roots_right_of: the delay-free normaliser is singular on the "
                                        "contour", {"lam": complex(z[np.flatnonzero(np.any(d == 0, axis=1))[0]])})
-            qp = self._qp(probes)
+            qp = _qt(self, probes, keep=True)
             return np.angle(d).sum(axis=1), self._Q @ (qp[None, :, :] / d[:, :, None]), 0.0
         M = np.asarray(self._M.toarray() if sp.issparse(self._M) else self._M, dtype=complex)
         Ms = M[None, :, :] + z[:, None, None] * np.eye(self.prob.n)[None, :, :]
@@ -357,15 +342,6 @@ class _ModalNormaliser:
         dk = 1.0 + p.tau_r * self.a * er - p.tau_p * self.p * ep
         return nk, dk
 
-    def _qp(self, probes):
-        return _qt(self, probes, keep=True)
-
-    def __call__(self, lam, probes, F):
-        """Phase of the normaliser, and its logarithmic derivative applied to ``probes``."""
-        _qt(self, probes, keep=True)
-        ph, op, dlog = self.at(lam, F)
-        return ph, op(probes), dlog
-
     def at(self, lam, F):
         """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
         nk, dk = self._values(lam)
@@ -377,12 +353,12 @@ class _ModalNormaliser:
         return np.angle(nk).sum() + np.imag(g), lambda Z: _times(self._Q, _qt(self, Z) * ratio), dg
 
     def batch(self, z, probes):
-        """:meth:`__call__` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
+        """:meth:`at` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
         z = np.asarray(z, dtype=complex)[:, None]
         nk, dk = self._values(z)
         if np.any(nk == 0):
             raise ConvergenceError("count_roots_right_of: the modal normaliser is singular on the contour", {})
-        qp = self._qp(probes)
+        qp = _qt(self, probes, keep=True)
         g, dg = self._g(z[:, 0], nk, dk)
         return (np.angle(nk).sum(axis=1) + np.imag(g), self._Q @ (qp[None, :, :] * (dk / nk)[:, :, None]),
                 dg)

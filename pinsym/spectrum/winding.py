@@ -44,8 +44,8 @@ def _winding(evaluate, box, hmax, hmin, max_points, batch=True, max_seconds=None
     The upper half of the boundary, ``X -> X + iY -> alpha + iY -> alpha``, is sampled on a
     uniform grid of steps <= ``hmax``, then refined until on every interval the step is
     within reach from either end (the smaller end step, at most tripled) and the phase moves
-    by less than pi/4, also at the speed of either neighbouring interval: with ``batch``, in rounds that evaluate all their new points in one
-    call (cheap vectorised samples); otherwise one point at a time, each placed with the
+    by less than pi/4, also at the speed of either neighbouring interval: with ``batch``, in
+    rounds that evaluate all their new points in one call (cheap vectorised samples); otherwise one point at a time, each placed with the
     latest step information (samples that cost a factorisation each; an ``evaluate`` with the
     attribute ``lanes = L > 1`` takes one new point in each of up to ``L`` unsafe intervals per
     call, which it may evaluate concurrently: the intervals are refined independently of one
