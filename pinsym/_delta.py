@@ -333,8 +333,14 @@ class CharacteristicMatrix:
     hermitian : bool
         Whether ``A`` is symmetric.
     rho : float
-        Bound of the numerical radius of ``A``: ``||A||_inf`` if symmetric, else
-        ``(||A||_1 + ||A||_inf) / 2``.
+        Bound of the numerical radius of ``A`` (so of ``|w^H A w|`` for unit ``w``): the
+        Collatz-Wielandt bound ``max_i (H x)_i / x_i >= rho(H)`` of ``H = (|A| + |A|^T) / 2``
+        at a power iterate ``x > 0`` (:func:`_radius_bound`), at most ``||A||_inf`` if ``A`` is
+        symmetric, else ``(||A||_1 + ||A||_inf) / 2``.
+    dominance : float or None
+        ``s >= 0`` with ``K + s I +- A`` diagonally dominant (``L_ii + s >= sum_j |A_ij|``: 0 up to
+        rounding for a Laplacian), so that ``|w^H A w| <= w^H K w + s``; None if no such ``s`` is
+        within rounding of 0.
     normA : float
         ``||A||_inf``.
     """
@@ -365,8 +371,13 @@ class CharacteristicMatrix:
             self.hermitian = (abs(self.A - self.A.T) > 0).nnz == 0
         else:
             self.hermitian = bool(np.array_equal(self.A, self.A.T))
-        # |w^H A w| <= numerical radius <= (||A||_1 + ||A||_inf) / 2; = rho(A) <= ||A||_inf if symmetric
-        self.rho = self.normA if self.hermitian else 0.5 * (n1 + self.normA)
+        # |w^H A w| <= numerical radius <= rho((|A| + |A|^T) / 2), bounded from above by Collatz-Wielandt
+        self.rho = _radius_bound(absA, self.normA if self.hermitian else 0.5 * (n1 + self.normA))
+        # K +- A diagonally dominant up to ``dominance`` (a Laplacian: 0): |w^H A w| <= w^H K w + dominance
+        rows = np.asarray(absA.sum(axis=1)).ravel() if self.n else np.zeros(0)
+        self._abs_rows = rows
+        slack = float(np.max(rows - self.k, initial=0.0))
+        self.dominance = slack + 1e-9 * self.normA if slack <= 1e-9 * max(self.normA, 1e-300) else None
         self.parity_cache = {}
 
     def _fill(self):
@@ -665,13 +676,14 @@ class CharacteristicMatrix:
 
     def bound(self, alpha):
         """Gershgorin radius: every root with ``Re lam >= alpha`` has
-        ``|lam| <= max_i (L_ii (1 + e^{-alpha tau_r}) + c d_i e^{-alpha tau_p})``."""
+        ``|lam| <= max_i (|L_ii| + sum_j |A_ij| e^{-alpha tau_r} + c d_i e^{-alpha tau_p})``
+        (``L_ii (1 + e^{-alpha tau_r}) + ...`` for a Laplacian)."""
         with np.errstate(over="ignore"):
             pin = np.zeros(self.n)
             on = self.d > 0
             if self.c > 0:
                 pin[on] = self.c * self.d[on] * np.exp(-alpha * self.tau_p)
-            return float(np.max(self.k * (1.0 + np.exp(-alpha * self.tau_r)) + pin, initial=0.0))
+            return float(np.max(np.abs(self.k) + self._abs_rows * np.exp(-alpha * self.tau_r) + pin, initial=0.0))
 
     def box(self, alpha):
         """``(X, Y)``: every root with ``Re lam >= alpha`` has ``Re lam <= X`` and ``|Im lam| <= Y``.
@@ -679,12 +691,16 @@ class CharacteristicMatrix:
         A root ``lam = x + i y`` with unit null vector ``w`` satisfies
         ``lam = -kappa - c delta e^{-lam tau_p} + a e^{-lam tau_r}`` with ``kappa = w^H K w`` in
         ``[min L_ii, max L_ii]``, ``delta = w^H D w`` in ``[0, 1]`` and ``a = w^H A w`` in the numerical
-        range of ``A`` (real for a symmetric ``A``).  Taking imaginary parts,
+        range of ``A`` (real for a symmetric ``A``), ``|a| <=`` :attr:`rho`.  Taking imaginary parts,
         ``|y| <= g(|y|) = c e^{-alpha tau_p} min(1, |y| tau_p) + rho e^{-alpha tau_r} s(|y|)``, with
         ``s = min(1, |y| tau_r)`` if ``A`` is symmetric and 1 otherwise; ``g`` is nondecreasing, so
         the iterates ``Y <- g(Y)`` from ``Y = g(inf)`` stay upper bounds.  Real parts give
-        ``x <= -min L_ii + rho e^{-alpha tau_r} + c e^{-alpha tau_p} max_{|y| <= Y} max(0, -cos(y tau_p))``.
-        Both are capped by the Gershgorin radius :meth:`bound`.
+        ``x <= -kappa + |a| e^{-alpha tau_r} + c e^{-alpha tau_p} max_{|y| <= Y} max(0, -cos(y tau_p))``,
+        maximised over ``kappa`` with ``|a| <= min(rho, kappa + s)`` where ``K +- A`` is diagonally
+        dominant up to ``s`` (:attr:`dominance`; a Laplacian: ``K +- A`` positive semidefinite), else
+        ``|a| <= rho`` (an E-R network of 1000 nodes and mean degree 10, ``alpha = -0.3``: ``X =``
+        1.9 against 25.6 from ``-min L_ii + ||A||_inf e^{-alpha tau_r}``).  Both are capped by the
+        Gershgorin radius :meth:`bound`.
         """
         R = self.bound(alpha)
         pinned = self.c > 0 and bool(np.any(self.d))
@@ -706,7 +722,15 @@ class CharacteristicMatrix:
         Y = min(Y, R)
         phase_p = Y * self.tau_p
         worst = 0.0 if phase_p <= np.pi / 2 else (-np.cos(phase_p) if phase_p < np.pi else 1.0)
-        X = min(R, -float(self.k.min()) + ar + cp * worst)
+        er = np.exp(-alpha * self.tau_r)
+        kmin, kmax = float(self.k.min()), float(self.k.max())
+        if self.dominance is None:
+            real = -kmin + ar
+        else:  # -kappa + min(rho, kappa + s) e^{-alpha tau_r}: piecewise linear, kinked at rho - s
+            s = self.dominance
+            real = max(-kap + min(self.rho, kap + s) * er
+                       for kap in (kmin, kmax, min(max(self.rho - s, kmin), kmax)))
+        X = min(R, real + cp * worst)
         return float(X), float(Y)
 
     # ---------------------------------------------------------------------- internals
@@ -724,6 +748,40 @@ class CharacteristicMatrix:
         self._dpos_order = cols[self._diagpos]
         self._template = sp.csc_matrix((np.zeros(P.nnz, complex), P.indices, P.indptr), shape=(n, n))
         self._AH = self.A.T.tocsr()
+
+
+def _radius_bound(absA, cap, iterations=100, rtol=1e-3):
+    """An upper bound of the numerical radius of ``A`` from ``|A|`` (dense or sparse): the
+    Collatz-Wielandt bound ``rho(H) <= max_i (H x)_i / x_i`` (any ``x > 0``; ``H = (|A| + |A|^T)
+    / 2`` nonnegative, and ``|w^H A w| <= |w|^T H |w| <= rho(H)``), at the iterates ``x`` of the
+    shifted power method ``x <- H x + s x`` (``s`` half the running lower bound ``min_i (H x)_i
+    / x_i``: a bipartite graph's ``-rho`` converges away too), until the upper and lower bounds
+    agree to ``rtol``; the least upper bound seen, with a margin for rounding, and at most
+    ``cap`` (a norm bound).  An E-R network of 1000 nodes and mean degree 10: 11.9 against
+    ``||A||_inf = 25``."""
+    n = absA.shape[0]
+    if n == 0 or cap == 0:
+        return float(cap)
+    H = 0.5 * (absA + absA.T)
+    x = np.ones(n)
+    best = float(cap)
+    shift = 0.5 * float(np.asarray(H.sum()).ravel()[0]) / n
+    for _ in range(iterations):
+        y = np.asarray(H @ x).ravel()
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            ratio = y / x
+        if not np.all(np.isfinite(ratio)):
+            break
+        hi, lo = float(ratio.max()), float(ratio.min())
+        best = min(best, hi * (1.0 + 1e-10))  # (the sums' rounding, relative, is far below that)
+        if hi - lo <= rtol * hi:
+            break
+        shift = max(shift, 0.5 * lo)
+        x = y + shift * x
+        x /= x.max()
+        if not np.all(x > 0):
+            break
+    return best
 
 
 def _perm_parity(p, cache=None):

@@ -173,6 +173,8 @@ class Certificate:
                 else _ModalNormaliser(prob, box) if normaliser == "modal"
                 else _DiagonalNormaliser(prob, box, hmax))
         defl = _Deflation(prob, known, box)
+        if hasattr(norm, "pair"):
+            norm.pair(defl.r, defl.m)
         _run.stage(f"counting the roots right of Re = {alpha:.4g} (box height {Yb:.3g}, {norm.name} normaliser)")
         if prob.n <= BATCH_MAX_N:
             # small networks: all samples of a refinement round in one stacked LAPACK call, and

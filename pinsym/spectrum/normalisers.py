@@ -280,6 +280,92 @@ class _ModalNormaliser:
         self._b = self.kappa + self.beta
         self._qp_kept = None
         self._second_order(Q, floor, SECOND_ORDER_DISTANCE * scale)
+        self._box = box
+        self._nu_k = np.zeros(0, dtype=int)  # the factors' zeros divided out (:meth:`pair`)
+        self._nu = np.zeros(0, dtype=complex)
+
+    def pair(self, roots, mult):
+        """Divide out of ``N`` the zeros of its factors that lie next to the known roots ``roots``
+        (``Im >= 0``, multiplicities ``mult``), which the count divides out of ``det Delta``.
+
+        A known root ``r`` at distance ``d`` from the contour usually has a factor ``n_k`` with a
+        zero ``nu`` much closer to it than ``d`` (the mode that carries it).  ``f = det Delta /
+        (N prod (lam - r_j))`` then has the pole ``nu`` next to the contour, which the step
+        control must respect (``N^{-1} N'`` holds ``1 / (lam - nu)``): on an E-R network of 1000
+        nodes and mean degree 10, the dominant root 0.2 right of the counting line and its
+        mode's zero kept the steps near 0.03 along the line.  With ``n_k / (lam - nu)`` in place
+        of ``n_k`` that pole is gone and the phase of ``f`` is the same function up to the
+        factor ``(lam - nu)``, whose zero inside the box is taken off :attr:`zero_count`.
+
+        The zeros are located by Newton's method on ``n_k`` from ``r``, for the modes whose
+        Newton step from ``r`` is under a quarter of ``d``, and kept if Newton converged within
+        half of ``d`` of ``r`` (so on the same side of the contour as ``r`` and at least ``d / 2``
+        from it), at most ``m`` per root of multiplicity ``m``.  Where ``nu`` is no exact zero
+        (rounding), ``n_k / (lam - nu)`` has a zero and a pole within rounding of each other,
+        together of winding 0 on the contour: the count is exact either way."""
+        alpha, Xb, Yb = self._box
+        p = self.prob
+        scale = p.scale()
+        found_k, found_nu = [], []
+        for r, m in zip(roots, mult):
+            r = complex(r)
+            d = min(abs(r.real - alpha), abs(r.real - Xb), abs(Yb - abs(r.imag)))
+            if not (d > 1e-6 * scale):
+                continue
+            nk, dk = self._values(r)
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                step = np.abs(nk / dk)
+            cand = np.flatnonzero(step < 0.25 * d)
+            if not cand.size:
+                continue
+            nu = np.full(cand.size, r)
+            ok = np.zeros(cand.size, dtype=bool)
+            b, a, pp = self._b[cand], self.a[cand], self.p[cand]
+            for _ in range(40):
+                with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                    er, ep = np.exp(-nu * p.tau_r), np.exp(-nu * p.tau_p)
+                    f = nu + b - a * er + pp * ep
+                    df = 1.0 + p.tau_r * a * er - p.tau_p * pp * ep
+                    dnu = np.where(ok, 0.0, f / df)
+                nu = nu - dnu
+                ok |= np.abs(dnu) <= 1e-14 * max(1.0, abs(r))
+                if ok.all():
+                    break
+            keep = np.flatnonzero(ok & np.isfinite(nu) & (np.abs(nu - r) < 0.5 * d))
+            keep = keep[np.argsort(np.abs(nu[keep] - r))[:int(m)]]
+            found_k.extend(cand[keep])
+            found_nu.extend(nu[keep])
+        ks, nus = [], []
+        for k, nu in zip(found_k, found_nu):
+            if any(k == k2 and abs(nu - nu2) <= 1e-9 * max(1.0, abs(nu)) for k2, nu2 in zip(ks, nus)):
+                continue  # the same zero, reached from two known roots
+            if abs(nu.imag) <= 1e-12 * max(1.0, abs(nu)):
+                ks.append(int(k))
+                nus.append(complex(nu.real, 0.0))
+            else:  # the factor's coefficients are real: its conjugate zero too
+                ks.extend([int(k), int(k)])
+                nus.extend([complex(nu.real, abs(nu.imag)), complex(nu.real, -abs(nu.imag))])
+        if ks:
+            self._nu_k = np.array(ks, dtype=int)
+            self._nu = np.array(nus, dtype=complex)
+            self.zero_count -= _inside(self._nu, self._box)
+        return len(ks)
+
+    def _paired(self, z):
+        """At the points ``z`` (a number, or any shape with the modes last): the phase of the
+        divided-out zeros, ``arg prod (z - nu)``, and each factor's share ``sum_{nu of n_k}
+        1 / (z - nu)`` and ``sum 1 / (z - nu)^2`` of the first two logarithmic derivatives."""
+        z = np.asarray(z, dtype=complex)
+        base = z[..., :1] if z.ndim else z.reshape(1)
+        shape = base.shape[:-1] + (self.prob.n,)
+        share, share2 = np.zeros(shape, dtype=complex), np.zeros(shape, dtype=complex)
+        if not self._nu.size:
+            return np.zeros(base.shape[:-1]), share, share2
+        diff = base - self._nu
+        inv = 1.0 / diff
+        np.add.at(np.moveaxis(share, -1, 0), self._nu_k, np.moveaxis(inv, -1, 0))
+        np.add.at(np.moveaxis(share2, -1, 0), self._nu_k, np.moveaxis(inv * inv, -1, 0))
+        return np.angle(diff).sum(axis=-1), share, share2
 
     def _second_order(self, Q, floor, far):
         """The second-order factor ``e^{g}``, ``g = -tr((N_F^{-1} O_F)^2) / 2``, over the modes ``F``
@@ -345,23 +431,26 @@ class _ModalNormaliser:
     def at(self, lam, F):
         """``(phase, op, dlog)`` at ``lam``: ``op(Z) = N^{-1} N' Z`` for any block ``Z``."""
         nk, dk = self._values(lam)
-        if np.any(nk == 0):
+        if np.any(nk == 0) or np.any(self._nu == lam):
             raise ConvergenceError("count_roots_right_of: the modal normaliser is singular on the contour",
                                    {"lam": lam})
         g, dg = self._g(lam, nk, dk)
-        ratio = (dk / nk)[:, None]
-        return np.angle(nk).sum() + np.imag(g), lambda Z: _times(self._Q, _qt(self, Z) * ratio), dg
+        pph, share, _ = self._paired(lam)
+        ratio = (dk / nk - share)[:, None]
+        return (np.angle(nk).sum() - float(pph) + np.imag(g),
+                lambda Z: _times(self._Q, _qt(self, Z) * ratio), dg)
 
     def batch(self, z, probes):
         """:meth:`at` at the points ``z`` at once: phases ``(B,)``, probes ``(B, n, p)``."""
         z = np.asarray(z, dtype=complex)[:, None]
         nk, dk = self._values(z)
-        if np.any(nk == 0):
+        if np.any(nk == 0) or np.any(z == self._nu[None, :]):
             raise ConvergenceError("count_roots_right_of: the modal normaliser is singular on the contour", {})
         qp = _qt(self, probes, keep=True)
         g, dg = self._g(z[:, 0], nk, dk)
-        return (np.angle(nk).sum(axis=1) + np.imag(g), self._Q @ (qp[None, :, :] * (dk / nk)[:, :, None]),
-                dg)
+        pph, share, _ = self._paired(z)
+        return (np.angle(nk).sum(axis=1) - pph + np.imag(g),
+                self._Q @ (qp[None, :, :] * (dk / nk - share)[:, :, None]), dg)
 
     def _guard(self, z):
         """``max_k (|n_k'/n_k| + |n_k''/n_k|^(1/2))`` at the points ``z`` (any shape, last axis the modes)."""
@@ -369,7 +458,13 @@ class _ModalNormaliser:
         nk, dk = self._values(z)
         d2 = -p.tau_r ** 2 * self.a * np.exp(-z * p.tau_r) + p.tau_p ** 2 * self.p * np.exp(-z * p.tau_p)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            g = np.abs(dk / nk) + np.sqrt(np.abs(d2 / nk))
+            l1, l2 = dk / nk, d2 / nk
+            if self._nu.size:  # of n_k / prod (z - nu): log' less the shares, log'' plus the squares
+                _, share, share2 = self._paired(z)
+                l2 = l2 - l1 * l1 + share2
+                l1 = l1 - share
+                l2 = l2 + l1 * l1
+            g = np.abs(l1) + np.sqrt(np.abs(l2))
         return np.max(np.where(np.isfinite(g), g, np.inf), axis=-1)
 
     def speed(self, lam, hmin):
