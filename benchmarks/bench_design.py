@@ -42,7 +42,7 @@ def ranking_rows(quick):
         r = ps.rank_pins(net, tau_r=tau_r)
         t_rank = time.perf_counter() - t0
         t0 = time.perf_counter()
-        r_fast = ps.rank_pins(net, tau_r=tau_r, certify=False, bounds=False)
+        ps.rank_pins(net, tau_r=tau_r, certify=False, bounds=False)
         t_fast = time.perf_counter() - t0
         nodes = list(range(net.n)) if tau_r == 0 else list(r.index[:: max(1, net.n // SAMPLE)][:SAMPLE])
         t0 = time.perf_counter()

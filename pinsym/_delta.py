@@ -85,6 +85,53 @@ def _times(A, z):
     return (A @ flat.view(float).reshape(flat.shape[0], -1)).view(complex).reshape(zc.shape)
 
 
+#: the blocked ``sytrf``'s workspace per (size, type), from LAPACK's query
+_SYTRF_LWORK = {}
+_ZSYTRF = []
+
+
+def _zsytrf_nogil():
+    """``f(M, lwork) -> (ipiv, info)``: LAPACK's ``zsytrf`` (lower) on the Fortran-ordered complex
+    ``M`` in place, called through ``ctypes`` from the function pointer that
+    :mod:`scipy.linalg.cython_lapack` exports, so that it runs without the GIL (scipy's f2py
+    wrapper of ``sytrf`` keeps it, unlike ``getrf``'s: two contour samples in threads then
+    factorised one after the other, 46 ms a factorisation at n = 1000 against 30 ms so);
+    ``None`` where that pointer is not available."""
+    if not _ZSYTRF:
+        f = None
+        try:
+            import ctypes
+
+            from scipy.linalg import cython_lapack
+
+            cap = cython_lapack.__pyx_capi__["zsytrf"]
+            api = ctypes.pythonapi
+            api.PyCapsule_GetName.restype = ctypes.c_char_p
+            api.PyCapsule_GetName.argtypes = [ctypes.py_object]
+            api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+            api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+            name = api.PyCapsule_GetName(cap)
+            # void zsytrf(char *uplo, int *n, z *a, int *lda, int *ipiv, z *work, int *lwork, int *info)
+            if name is not None and name.startswith(b"void (char *, int *,") and ctypes.sizeof(ctypes.c_int) == 4:
+                P = ctypes.POINTER(ctypes.c_int)
+                c_fn = ctypes.CFUNCTYPE(None, ctypes.c_char_p, P, ctypes.c_void_p, P, ctypes.c_void_p,
+                                        ctypes.c_void_p, P, P)(api.PyCapsule_GetPointer(cap, name))
+
+                def f(M, lwork):
+                    n = M.shape[0]
+                    ipiv = np.zeros(n, dtype=np.intc)
+                    work = np.empty(lwork, dtype=np.complex128)
+                    nn, lda, lw, info = (ctypes.c_int(n), ctypes.c_int(max(M.strides[1] // 16, 1)),
+                                         ctypes.c_int(lwork), ctypes.c_int(0))
+                    c_fn(b"L", ctypes.byref(nn), M.ctypes.data, ctypes.byref(lda), ipiv.ctypes.data,
+                         work.ctypes.data, ctypes.byref(lw), ctypes.byref(info))
+                    return ipiv, info.value
+        except Exception:  # (no cython_lapack capsule: scipy's wrapper, with the GIL)
+            f = None
+        _ZSYTRF.append(f)
+    return _ZSYTRF[0]
+
+
 class LU:
     """LU factorisation of one ``Delta(lam)``, dense (LAPACK) or sparse (SuperLU).
 
@@ -93,13 +140,22 @@ class LU:
     diagonally dominant away from its roots.  ``singular`` is True when a pivot is exactly
     zero (``Delta`` exactly singular: ``lam`` is a root); the solves then return NaN.
     ``count``: whether the factorisation counts against the engine call's budget;
-    ``overwrite``: a dense ``M`` may be overwritten by its factors (a matrix built for it).
+    ``overwrite``: a dense ``M`` may be overwritten by its factors (a matrix built for it);
+    ``symmetric``: a dense ``M`` is complex symmetric (``M^T = M``: ``Delta`` of an undirected
+    network), factorised as ``P L D L^T P^T`` by LAPACK's ``sytrf`` (Bunch-Kaufman pivoting,
+    ``D`` with 1 x 1 and 2 x 2 blocks, ``det M = det D``): half the flops of ``getrf``, 43 ms
+    against 76 ms at n = 1000 on one thread (with the blocked code's workspace: at ``sytrf``'s
+    default of ``n`` it is unblocked and slower than ``getrf``).
     """
 
-    def __init__(self, M, count=True, overwrite=False):
+    def __init__(self, M, count=True, overwrite=False, symmetric=False):
         if count:
             _run.tick()  # one evaluation of the engine call's budget
         self.sparse = sp.issparse(M)
+        self.symmetric = bool(symmetric) and not self.sparse
+        if self.symmetric:
+            self._sytrf(M, overwrite)
+            return
         if self.sparse:
             try:
                 self._f = spla.splu(sp.csc_matrix(M), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
@@ -120,13 +176,59 @@ class LU:
         self._udiag = np.diagonal(self._lu)
         self.singular = not np.all(self._udiag != 0)
 
+    def _sytrf(self, M, overwrite):
+        """The symmetric factorisation ``P L D L^T P^T`` (lower storage) and the determinants of
+        the blocks of ``D``."""
+        M = np.asarray(M)
+        sytrf, = sla.get_lapack_funcs(("sytrf",), (M,))
+        n = M.shape[0]
+        lwork = _SYTRF_LWORK.get((n, M.dtype.char))
+        if lwork is None:
+            query, = sla.get_lapack_funcs(("sytrf_lwork",), (M,))
+            lwork = max(int(np.real(query(n, lower=1)[0])), 64 * n, 1)
+            _SYTRF_LWORK[(n, M.dtype.char)] = lwork
+        nogil = _zsytrf_nogil() if M.dtype == np.complex128 and n > 0 else None
+        if nogil is not None:
+            if not (overwrite and M.flags.f_contiguous and M.flags.writeable):
+                M = np.array(M, order="F", dtype=np.complex128)
+            self._lu, self._piv, info = M, *nogil(M, lwork)
+        else:
+            self._lu, self._piv, info = sytrf(M, lower=1, lwork=lwork, overwrite_a=overwrite)
+        if info < 0:
+            raise ValueError(f"LU: illegal value in argument {-info} of sytrf")
+        d = np.diagonal(self._lu).copy()
+        two = np.flatnonzero(self._piv < 0)
+        starts = []
+        k = 0
+        while k < two.size:  # the 2 x 2 blocks: IPIV(j) = IPIV(j + 1) < 0, pairs in order
+            starts.append(two[k])
+            k += 2
+        starts = np.array(starts, dtype=int)
+        one = np.ones(n, dtype=bool)
+        one[starts] = one[starts + 1] = False
+        off = self._lu[starts + 1, starts]
+        self._blocks = np.concatenate([d[one], d[starts] * d[starts + 1] - off * off])
+        self.singular = not np.all(self._blocks != 0)
+
     def solve(self, b):
         """``Delta(lam)^{-1} b`` (``b`` a vector or a block of columns)."""
         if self.sparse:
             if self._f is None:
                 return np.full(np.shape(b), np.nan, dtype=complex)
             return self._f.solve(np.asarray(b, dtype=complex))
+        if self.symmetric:
+            return self._sytrs(b)
         return sla.lu_solve((self._lu, self._piv), b, check_finite=False)
+
+    def _sytrs(self, b):
+        b = np.asarray(b)
+        if self.singular:
+            return np.full(b.shape, np.nan, dtype=complex)
+        sytrs, = sla.get_lapack_funcs(("sytrs",), (self._lu,))
+        x, info = sytrs(self._lu, self._piv, np.asarray(b, dtype=self._lu.dtype).reshape(b.shape[0], -1), lower=1)
+        if info < 0:
+            raise ValueError(f"LU: illegal value in argument {-info} of sytrs")
+        return x.reshape(b.shape)
 
     def solve_H(self, b):
         """``Delta(lam)^{-H} b``."""
@@ -134,10 +236,15 @@ class LU:
             if self._f is None:
                 return np.full(np.shape(b), np.nan, dtype=complex)
             return self._f.solve(np.asarray(b, dtype=complex), trans="H")
+        if self.symmetric:  # M^H = conj(M) for M^T = M
+            return np.conj(self._sytrs(np.conj(b)))
         return sla.lu_solve((self._lu, self._piv), b, trans=2, check_finite=False)
 
     def phase_logabs(self, cache=None):
         """``arg det`` (mod 2 pi) and ``log |det|``; ``cache`` (a dict) keeps permutation parities."""
+        if self.symmetric:  # det P L D L^T P^T = det D
+            with np.errstate(divide="ignore"):
+                return np.angle(self._blocks).sum(), np.log(np.abs(self._blocks)).sum()
         if self.sparse:
             if self._f is None:
                 return 0.0, -np.inf
@@ -328,6 +435,9 @@ class CharacteristicMatrix:
         Diagonal of ``K`` (in-degrees) and of ``D`` (1 on pinned nodes), floats.
     c, tau_r, tau_p : float
     A : ndarray or scipy.sparse.csr_matrix
+    Aop : ndarray or scipy.sparse.csr_matrix
+        ``A`` for products: a CSR copy where ``A`` is stored dense (its LU fills) but at most
+        ``SPARSE_MAX_DENSITY`` of it is nonzero, else ``A`` itself.
     sparse : bool
         Whether ``Delta`` is stored and factorised as sparse.
     hermitian : bool
@@ -364,6 +474,14 @@ class CharacteristicMatrix:
             # Fortran order: Delta(lam) built from it is too, and LAPACK factorises it in place
             self.A = np.asfortranarray(A.toarray() if sp.issparse(A) else A, dtype=float)
             self._AH = self.A.T
+        # A for products (A z, A^T z): a sparse copy of a dense-stored A that is sparse (an E-R
+        # network of 1000 nodes, mean degree 30, has its LU dense, but 3 % of A is nonzero: the
+        # search's 7400 products of A with a state took 1.4 s dense, 0.2 s so)
+        if not self.sparse and self.n >= SPARSE_MIN_N and nnz <= SPARSE_MAX_DENSITY * self.n ** 2:
+            self.Aop = sp.csr_matrix(self.A)
+            self._AHop = self.Aop.T.tocsr()
+        else:
+            self.Aop, self._AHop = self.A, self._AH
         absA = abs(self.A)
         n1 = float(absA.sum(axis=0).max()) if self.n else 0.0
         self.normA = float(absA.sum(axis=1).max()) if self.n else 0.0
@@ -480,7 +598,7 @@ class CharacteristicMatrix:
         diag = 1.0 - self.c * self.tau_p * self.d * ep
         if adjoint:
             diag, er = np.conj(diag), np.conj(er)
-        Az = _times(self._AH if adjoint else self.A, z)
+        Az = _times(self._AHop if adjoint else self.Aop, z)
         return (self.tau_r * er) * Az + (diag if np.ndim(z) == 1 else diag[:, None]) * z
 
     def d_delay(self, lam, parameter, z):
@@ -492,7 +610,7 @@ class CharacteristicMatrix:
         if parameter == "tau_p":
             dz = self.d * z if np.ndim(z) == 1 else self.d[:, None] * z
             return -self.c * lam * ep * dz
-        return lam * er * _times(self.A, z)
+        return lam * er * _times(self.Aop, z)
 
     def delta0(self, lam, beta):
         """The decoupled nodes ``lam + L_ii + beta + c d_i e^{-lam tau_p}`` (a vector)."""
@@ -504,8 +622,8 @@ class CharacteristicMatrix:
 
     # ---------------------------------------------------------------------- factorisation, vectors
     def factor(self, lam, er=None, ep=None):
-        """:class:`LU` of ``Delta(lam)``."""
-        return LU(self.matrix(lam, er, ep), overwrite=True)
+        """:class:`LU` of ``Delta(lam)`` (the symmetric factorisation where ``A`` is symmetric)."""
+        return LU(self.matrix(lam, er, ep), overwrite=True, symmetric=self.hermitian and not self.sparse)
 
     @property
     def iterative(self):

@@ -351,6 +351,10 @@ def _pool_map(fn, tasks, workers, first=0, total=None, tick=None):
                     g.cancel()
                 _name_task(exc, fn, tasks[k], first + k, total)
                 raise
+            except BaseException:  # KeyboardInterrupt: the tasks not started are dropped
+                for g in futures[k:]:
+                    g.cancel()
+                raise
     except BrokenProcessPool:
         shutdown()
         warnings.warn("pinsym: the process pool broke (a script calling a sweep at its top level "
@@ -367,6 +371,17 @@ def _ready(_):
     return os.getpid()
 
 
+def _worker_init():
+    """Initializer of the pool's workers: they ignore SIGINT.  An interrupt (Ctrl-C, Jupyter's
+    "interrupt kernel", a kernel shut down by nbclient at the end of ``pinsym reproduce``) goes
+    to the whole process group; the parent stops the map and cancels the tasks not started,
+    while a worker that took it would print a ``KeyboardInterrupt`` traceback from its idle
+    wait on the task queue and leave the pool broken."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 #: The shared pool: ``{"pool", "workers", "pid", "startup", "maps", "tasks"}``, or empty.
 _POOL: dict = {}
 
@@ -377,7 +392,8 @@ def _shared_pool(workers):
     shutdown()
     t0 = time.perf_counter()
     with _deterministic_environ():
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_worker_init)
         ready = [pool.submit(_ready, i) for i in range(workers)]
     try:
         for f in ready:

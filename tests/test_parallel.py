@@ -194,3 +194,50 @@ def test_progress_bar_counts_every_task_wherever_they_run(where, monkeypatch):
         out = parallel.progress_map(abs, tasks, where, progress=True, what="numbers")
     assert out == [abs(t) for t in tasks]
     assert [(b.desc, b.total, b.n) for b in seen] == [("numbers", 10, 10)]
+
+
+def _sigint_handler(_):
+    import signal
+
+    return signal.getsignal(signal.SIGINT) == signal.SIG_IGN, os.getpid()
+
+
+def _sigint_self(_):
+    import signal
+
+    os.kill(os.getpid(), signal.SIGINT)  # what an interrupt of the whole process group does
+    time.sleep(0.05)
+    return os.getpid()
+
+
+def _mark(task):
+    folder, i, seconds = task
+    time.sleep(seconds)
+    open(os.path.join(folder, f"{i}"), "w").close()
+    return i
+
+
+@two_cpus
+def test_pool_workers_ignore_an_interrupt_and_the_parent_drops_the_rest(tmp_path):
+    # Ctrl-C (or Jupyter's interrupt, or nbclient shutting a kernel down) signals the whole
+    # process group: the workers ignore it (no KeyboardInterrupt traceback from their idle
+    # wait, no broken pool), the parent stops the map and cancels the tasks not yet started
+    parallel.shutdown()
+    flags = map_tasks(_sigint_handler, [0, 1], executor="processes")
+    assert all(ignored for ignored, _ in flags) and os.getpid() not in {p for _, p in flags}
+    pids = map_tasks(_sigint_self, [0, 1, 2], executor="processes")
+    assert os.getpid() not in pids and parallel.pool_status()["maps"] == 2  # the same pool
+    workers = parallel.pool_status()["workers"]
+
+    def interrupt(_):
+        raise KeyboardInterrupt
+
+    tasks = [(str(tmp_path), 0, 0.0)] + [(str(tmp_path), i, 0.2) for i in range(1, 31)]
+    with pytest.raises(KeyboardInterrupt):
+        parallel._pool_map(_mark, tasks, workers, tick=interrupt)
+    # the pool runs its queue in order: once this map is done, every task of the interrupted
+    # one that was not cancelled has run.  Those are the ones already handed to the workers
+    # (running, or in the executor's call queue of workers + 1)
+    assert map_tasks(abs, [-1, -2], executor="processes") == [1, 2]
+    assert len(list(tmp_path.iterdir())) <= 1 + 2 * workers + 1 < len(tasks)
+    parallel.shutdown()

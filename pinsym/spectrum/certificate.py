@@ -253,7 +253,6 @@ def _batched_sampler(prob, alpha, norm, defl, hmax, hmin, chunk=256):
     rng = np.random.default_rng(99)
     probes = rng.choice([-1.0, 1.0], size=(prob.n, 4)).astype(complex)
     A = prob.A_dense().astype(complex)
-    eye = np.eye(prob.n)
     k, cd = prob.k, prob.c * prob.d
 
     def block(z):

@@ -197,7 +197,7 @@ class Collocation:
             lu = Md0 = core_inv = None
         S = p.solver(sigma, er=e["r"], ep=e["p"])
         cd = p.c * p.d
-        A = p.A
+        A = p.Aop
 
         def apply(w):
             _run.tick(0)  # the time budget is checked at each Arnoldi step
@@ -223,8 +223,8 @@ class Collocation:
     def _generator(self):
         """``f(U, out)``: ``out = A_N U`` for real states ``U`` of shape ``(N + 1, n)`` (row ``j``
         the value at ``theta_j``, row 0 at ``theta = 0``): ``O(n N^2 + nnz A)`` per product."""
-        p, N = self.prob, self.N
-        A, k, cd = p.A, p.k, p.c * p.d
+        p = self.prob
+        A, k, cd = p.Aop, p.k, p.c * p.d
         D1 = self.Dt[1:]
         rows = [self.ell[name] for name in ("r", "p") if name in self.ell]
         R = np.array(rows) if rows else None

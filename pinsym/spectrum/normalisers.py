@@ -388,7 +388,7 @@ class _ModalNormaliser:
             return
         prob = self.prob
         QF = Q[:, F]
-        Ah = QF.T @ _times(prob.A, QF)
+        Ah = QF.T @ _times(prob.Aop, QF)
         Ph = QF.T @ ((prob.c * prob.d)[:, None] * QF)
         np.fill_diagonal(Ah, 0.0)
         np.fill_diagonal(Ph, 0.0)
@@ -502,7 +502,7 @@ def _modes(prob):
     if hit is None:
         L = np.diag(prob.k + prob.c * prob.d) - prob.A_dense()
         _, Q = np.linalg.eigh(L)
-        AQ = _times(prob.A, Q)
+        AQ = _times(prob.Aop, Q)
         a = np.einsum("ik,ik->k", Q, AQ)
         kappa = (prob.k[:, None] * Q * Q).sum(axis=0)
         p = ((prob.c * prob.d)[:, None] * Q * Q).sum(axis=0)
