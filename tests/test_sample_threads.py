@@ -25,9 +25,11 @@ def test_two_lanes_give_the_same_samples_and_count(monkeypatch):
     r = ps.dominant_root(kit, verify=True)
     alpha = r.value.real - 0.05
     monkeypatch.setattr(C, "SAMPLE_THREADS_MIN_N", 10 ** 9)
+    monkeypatch.setattr(C, "SYMMETRIC_SAMPLE_THREADS_MIN_N", 10 ** 9)
     assert C._sample_lanes(kit) == 1
     one = C.Certificate(kit).count(alpha)
     monkeypatch.setattr(C, "SAMPLE_THREADS_MIN_N", 100)
+    monkeypatch.setattr(C, "SYMMETRIC_SAMPLE_THREADS_MIN_N", 100)
     assert C._sample_lanes(kit) == 2
     two = C.Certificate(kit).count(alpha)
     assert one.normaliser == two.normaliser == "modal"  # the sampler of Delta, not the low-rank count
@@ -38,6 +40,7 @@ def test_two_lanes_give_the_same_samples_and_count(monkeypatch):
 def test_the_budget_is_charged_from_the_sample_threads(monkeypatch):
     kit = ps.spectrum._kit(_net())
     monkeypatch.setattr(C, "SAMPLE_THREADS_MIN_N", 100)
+    monkeypatch.setattr(C, "SYMMETRIC_SAMPLE_THREADS_MIN_N", 100)
     with pytest.raises(ps.BudgetExceeded):
         with _run.engine_call("count_roots_right_of", kit.n, max_evaluations=20):
             C.Certificate(kit).count(-0.5)

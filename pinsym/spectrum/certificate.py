@@ -61,6 +61,12 @@ BATCH_MAX_N = 128
 #: n = 1000, where two threads did 16 samples 1.9 times faster than one); smaller or sparse
 #: networks gained nothing measurable (0.9-1.1 times)
 SAMPLE_THREADS_MIN_N = 800
+#: ... and undirected ones (the symmetric factorisation, run without the GIL:
+#: :func:`pinsym._delta._zsytrf_nogil`) from this many nodes on, at any size, with BLAS held to
+#: one thread during the walk from :data:`pinsym._run.ONE_THREAD_BELOW` on.  Per factorisation,
+#: one thread / two samples at once / one sample on two BLAS threads: n = 500 9.1 / 6.4 / 6.7 ms,
+#: n = 2000 391 / 164 / 227 ms (``getrf`` at n = 2000: 608 / 284 / 287 ms)
+SYMMETRIC_SAMPLE_THREADS_MIN_N = 400
 
 #: power steps of the factorised sampler's estimate of the spectral radius of ``Y``
 #: (:func:`_sampler`): a root much nearer than the others dominates after one or two steps; when
@@ -339,10 +345,19 @@ def _sampler(prob, alpha, norm, defl, hmax, hmin):
         return ph - nph - defl.phase(complex(lam)), float(np.clip(h, hmin, hmax))
 
     lanes = _sample_lanes(prob)
+    from .._run import ONE_THREAD_BELOW
+
+    one_blas_thread = lanes > 1 and prob.n >= ONE_THREAD_BELOW  # (below, the engine call holds it to one)
 
     def evaluate(z):
         if lanes > 1 and len(z) > 1:
-            out = _map_threads(phase, z, lanes)
+            if one_blas_thread:
+                from threadpoolctl import threadpool_limits
+
+                with threadpool_limits(limits=1, user_api="blas"):
+                    out = _map_threads(phase, z, lanes)
+            else:
+                out = _map_threads(phase, z, lanes)
         else:
             out = [phase(lam) for lam in z]
         return np.array([o[0] for o in out]), np.array([o[1] for o in out])
@@ -368,16 +383,20 @@ def _spectral_radius(Y, Z):
 
 
 def _sample_lanes(prob):
-    """How many contour samples to evaluate at once (threads): 2 for a dense network of
-    :data:`SAMPLE_THREADS_MIN_N` to :data:`~pinsym._run.ONE_THREAD_BELOW` nodes on a machine
-    of two cores or more, else 1."""
+    """How many contour samples to evaluate at once (threads): 2 on a machine of two cores or
+    more for a dense undirected network of :data:`SYMMETRIC_SAMPLE_THREADS_MIN_N` nodes or more,
+    or another dense one of :data:`SAMPLE_THREADS_MIN_N` to :data:`~pinsym._run.ONE_THREAD_BELOW`
+    nodes, else 1."""
     import os
 
+    from .._delta import _zsytrf_nogil
     from .._run import ONE_THREAD_BELOW
 
-    if prob.sparse or not (SAMPLE_THREADS_MIN_N <= prob.n < ONE_THREAD_BELOW) or (os.cpu_count() or 1) < 2:
+    if prob.sparse or (os.cpu_count() or 1) < 2:
         return 1
-    return 2
+    if prob.hermitian and _zsytrf_nogil() is not None:
+        return 2 if prob.n >= SYMMETRIC_SAMPLE_THREADS_MIN_N else 1
+    return 2 if SAMPLE_THREADS_MIN_N <= prob.n < ONE_THREAD_BELOW else 1
 
 
 _POOL = None

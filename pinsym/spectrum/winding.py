@@ -130,10 +130,11 @@ def _sample_edges(evaluate, box, hmax, check=None):
         length = abs(b - a)
         u = (b - a) / length
         ts = grids[i]
-        if check is not None and i == 2:  # one sample first: the whole grid may already be too dear
-            ph0, hs0 = evaluate(a + ts[:1] * u)
-            check(planned, 1)
-            ph1, hs1 = evaluate(a + ts[1:] * u)
+        if check is not None and i == 2:  # one round first: the whole grid may already be too dear
+            first = max(1, int(getattr(evaluate, "lanes", 1)))  # (samples taken at once in threads)
+            ph0, hs0 = evaluate(a + ts[:first] * u)
+            check(planned, first)
+            ph1, hs1 = evaluate(a + ts[first:] * u)
             ph, hs = np.concatenate([ph0, ph1]), np.concatenate([hs0, hs1])
         else:
             ph, hs = evaluate(a + ts * u)
