@@ -273,6 +273,9 @@ def test_default_certificate_says_so_when_it_would_take_too_long(monkeypatch):
     with pytest.raises(ps.CertificateTooCostly, match="verify=True certifies") as info:
         ps.is_stable(net)
     assert info.value.diagnostics["predicted_seconds"] > 1e-9
+    # the refusal carries what the search saw (the dominant root, uncertified)
+    assert "not certified" in str(info.value) and "verify=False" in str(info.value)
+    assert abs(info.value.diagnostics["dominant_root_uncertified"] - ref.value) <= 1e-12 * abs(ref.value)
     assert ps.is_stable(net, verify=True) is True
     assert ps.dominant_root(net, verify=True).certified
 

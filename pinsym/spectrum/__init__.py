@@ -462,8 +462,14 @@ def _is_stable(kit, verify):
         return True
     _run.stage("counting the roots right of 0")
     _run.note(dominant_root_uncertified=r.value)
-    count = Certificate(kit).count(0.0, known=roots,
-                                   max_seconds=CERTIFY_MAX_SECONDS if verify is None else None).count
+    try:
+        count = Certificate(kit).count(0.0, known=roots,
+                                       max_seconds=CERTIFY_MAX_SECONDS if verify is None else None).count
+    except CertificateTooCostly as exc:  # the search's answer, for what it is worth, goes with it
+        raise CertificateTooCostly(
+            f"{exc} [the search found no root right of 0: its dominant root, not certified, is "
+            f"{r.value:.10g}; is_stable(net, verify=False) returns that verdict]",
+            {**exc.diagnostics, "dominant_root_uncertified": r.value}) from None
     memo.counts[0.0] = count
     return count == 0
 
