@@ -185,3 +185,17 @@ def test_pairing_with_wrong_known_roots_is_still_exact_bookkeeping():
     for known in [roots, [roots[0].value + 0.03, roots[1].value - 0.02j, -0.3 + 0.2j, -0.3 - 0.2j]]:
         got = C.Certificate(CharacteristicMatrix.from_network(net)).count(alpha, known=known, normaliser="modal")
         assert got.count == ref
+
+
+def test_pairing_far_left_known_roots_raises_no_floating_point_warning():
+    # a star of 300 leaves, hub pinned, tau = (1, 3): the known roots reach far left, where
+    # e^{-lam tau} overflows in the factors; the pairing skips them without a RuntimeWarning
+    # reaching the user (as `pinsym analyze` printed), and the verdict stays the certified one
+    import warnings
+
+    net = ps.PinnedNetwork.from_graph(nx.star_graph(300), pinned=[0], c=2.0, tau_r=1.0, tau_p=3.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        r = ps.dominant_root(net)
+        assert ps.is_stable(net)
+    assert r.certified and -0.01 < r.value.real < 0

@@ -312,8 +312,8 @@ class _ModalNormaliser:
             d = min(abs(r.real - alpha), abs(r.real - Xb), abs(Yb - abs(r.imag)))
             if not (d > 1e-6 * scale):
                 continue
-            nk, dk = self._values(r)
-            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # (roots far left)
+                nk, dk = self._values(r)
                 step = np.abs(nk / dk)
             cand = np.flatnonzero(step < 0.25 * d)
             if not cand.size:
