@@ -64,7 +64,8 @@ def test_an_exactly_singular_symmetric_matrix_is_reported():
 
 
 def test_the_factorisation_runs_without_the_gil_in_threads():
-    # two threads factorising at once give the results of one at a time (nothing shared)
+    # two threads factorising at once give the results of one at a time (nothing shared; to
+    # rounding, 1e-12: BLAS may split its work differently when two calls run at once)
     if _zsytrf_nogil() is None:
         pytest.skip("scipy.linalg.cython_lapack exports no zsytrf here")
     rng = np.random.default_rng(3)
@@ -83,7 +84,8 @@ def test_the_factorisation_runs_without_the_gil_in_threads():
         t.start()
     for t in threads:
         t.join()
-    assert out == serial
+    for (ph, la), (ph0, la0) in zip(out, serial):
+        assert abs(_wrap(ph - ph0)) <= 1e-12 and abs(la - la0) <= 1e-12 * max(1.0, abs(la0))
 
 
 def test_undirected_kits_factorise_symmetrically_and_count_the_same(monkeypatch):
