@@ -117,7 +117,7 @@ def _zsytrf_nogil():
                 c_fn = ctypes.CFUNCTYPE(None, ctypes.c_char_p, P, ctypes.c_void_p, P, ctypes.c_void_p,
                                         ctypes.c_void_p, P, P)(api.PyCapsule_GetPointer(cap, name))
 
-                def f(M, lwork):
+                def call(M, lwork):
                     n = M.shape[0]
                     ipiv = np.zeros(n, dtype=np.intc)
                     work = np.empty(lwork, dtype=np.complex128)
@@ -126,6 +126,8 @@ def _zsytrf_nogil():
                     c_fn(b"L", ctypes.byref(nn), M.ctypes.data, ctypes.byref(lda), ipiv.ctypes.data,
                          work.ctypes.data, ctypes.byref(lw), ctypes.byref(info))
                     return ipiv, info.value
+
+                f = call
         except Exception:  # (no cython_lapack capsule: scipy's wrapper, with the GIL)
             f = None
         _ZSYTRF.append(f)
@@ -197,13 +199,7 @@ class LU:
         if info < 0:
             raise ValueError(f"LU: illegal value in argument {-info} of sytrf")
         d = np.diagonal(self._lu).copy()
-        two = np.flatnonzero(self._piv < 0)
-        starts = []
-        k = 0
-        while k < two.size:  # the 2 x 2 blocks: IPIV(j) = IPIV(j + 1) < 0, pairs in order
-            starts.append(two[k])
-            k += 2
-        starts = np.array(starts, dtype=int)
+        starts = np.flatnonzero(self._piv < 0)[::2]  # 2 x 2 blocks: IPIV(j) = IPIV(j + 1) < 0, in order
         one = np.ones(n, dtype=bool)
         one[starts] = one[starts + 1] = False
         off = self._lu[starts + 1, starts]
@@ -484,7 +480,9 @@ class CharacteristicMatrix:
             self.Aop, self._AHop = self.A, self._AH
         absA = abs(self.A)
         n1 = float(absA.sum(axis=0).max()) if self.n else 0.0
-        self.normA = float(absA.sum(axis=1).max()) if self.n else 0.0
+        rows = np.asarray(absA.sum(axis=1)).ravel()
+        self._abs_rows = rows
+        self.normA = float(rows.max()) if self.n else 0.0
         if sp.issparse(self.A):
             self.hermitian = (abs(self.A - self.A.T) > 0).nnz == 0
         else:
@@ -492,8 +490,6 @@ class CharacteristicMatrix:
         # |w^H A w| <= numerical radius <= rho((|A| + |A|^T) / 2), bounded from above by Collatz-Wielandt
         self.rho = _radius_bound(absA, self.normA if self.hermitian else 0.5 * (n1 + self.normA))
         # K +- A diagonally dominant up to ``dominance`` (a Laplacian: 0): |w^H A w| <= w^H K w + dominance
-        rows = np.asarray(absA.sum(axis=1)).ravel() if self.n else np.zeros(0)
-        self._abs_rows = rows
         slack = float(np.max(rows - self.k, initial=0.0))
         self.dominance = slack + 1e-9 * self.normA if slack <= 1e-9 * max(self.normA, 1e-300) else None
         self.parity_cache = {}

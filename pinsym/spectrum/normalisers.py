@@ -304,8 +304,7 @@ class _ModalNormaliser:
         (rounding), ``n_k / (lam - nu)`` has a zero and a pole within rounding of each other,
         together of winding 0 on the contour: the count is exact either way."""
         alpha, Xb, Yb = self._box
-        p = self.prob
-        scale = p.scale()
+        scale = self.prob.scale()
         found_k, found_nu = [], []
         for r, m in zip(roots, mult):
             r = complex(r)
@@ -320,12 +319,9 @@ class _ModalNormaliser:
                 continue
             nu = np.full(cand.size, r)
             ok = np.zeros(cand.size, dtype=bool)
-            b, a, pp = self._b[cand], self.a[cand], self.p[cand]
             for _ in range(40):
                 with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                    er, ep = np.exp(-nu * p.tau_r), np.exp(-nu * p.tau_p)
-                    f = nu + b - a * er + pp * ep
-                    df = 1.0 + p.tau_r * a * er - p.tau_p * pp * ep
+                    f, df = self._values(nu, cand)
                     dnu = np.where(ok, 0.0, f / df)
                 nu = nu - dnu
                 ok |= np.abs(dnu) <= 1e-14 * max(1.0, abs(r))
@@ -421,11 +417,13 @@ class _ModalNormaliser:
                + 2 * y * dy * qc + y * y * dc)
         return -0.5 * c2, -0.5 * dc2
 
-    def _values(self, lam):
+    def _values(self, lam, modes=slice(None)):
+        """``(n_k, n_k')`` at ``lam`` (broadcast against the ``modes`` last)."""
         p = self.prob
+        b, a, pk = self._b[modes], self.a[modes], self.p[modes]
         er, ep = np.exp(-lam * p.tau_r), np.exp(-lam * p.tau_p)
-        nk = lam + self._b - self.a * er + self.p * ep
-        dk = 1.0 + p.tau_r * self.a * er - p.tau_p * self.p * ep
+        nk = lam + b - a * er + pk * ep
+        dk = 1.0 + p.tau_r * a * er - p.tau_p * pk * ep
         return nk, dk
 
     def at(self, lam, F):
